@@ -1,0 +1,3 @@
+"""Stage 5: the MuJoCo test bench, fault scenarios, and the integrated design."""
+
+__all__: list[str] = []

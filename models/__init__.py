@@ -1,0 +1,3 @@
+"""Stage 4: the Stewart-platform motion base: geometry, kinematics, workspace, MJCF."""
+
+__all__: list[str] = []

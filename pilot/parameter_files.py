@@ -1,0 +1,189 @@
+"""Frozen parameter dataclasses to and from JSON or TOML files.
+
+Every parameter set in cuebench (aircraft, pilot, washout, geometry, fault,
+configuration) is a frozen dataclass whose fields are numbers, strings,
+booleans, tuples of those, or nested parameter dataclasses. This module turns
+such a dataclass into a mapping and back, checking every key and type, so a
+bad file gives one :class:`ParameterFileError` that names the file and key.
+Validation of values stays in each dataclass's ``__post_init__``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import tomllib
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+import tomli_w
+
+from pilot.atomic_write import atomic_write_text
+from pilot.validation import InputError
+
+__all__ = [
+    "ParameterFileError",
+    "load_parameters",
+    "parameters_from_mapping",
+    "parameters_to_mapping",
+    "read_mapping",
+    "save_parameters",
+]
+
+T = TypeVar("T")
+
+
+class ParameterFileError(InputError):
+    """A parameter file that cannot be read, or a key or type in it that is wrong."""
+
+
+def read_mapping(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a JSON (``.json``) or TOML (``.toml``) file into a dict."""
+    path = Path(path)
+    if path.suffix not in (".json", ".toml"):
+        raise ParameterFileError(f"{path}: unsupported file type (use .json or .toml)")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ParameterFileError(f"{path}: file not found") from None
+    except OSError as err:
+        raise ParameterFileError(f"{path}: cannot read ({err.strerror})") from None
+    try:
+        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
+    except json.JSONDecodeError as err:
+        raise ParameterFileError(f"{path}: line {err.lineno}: invalid JSON ({err.msg})") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ParameterFileError(f"{path}: invalid TOML ({err})") from None
+    if not isinstance(data, dict):
+        raise ParameterFileError(f"{path}: top level must be a table/object")
+    return data
+
+
+def load_parameters(cls: type[T], path: str | os.PathLike[str]) -> T:
+    """Load a parameter dataclass of type ``cls`` from a JSON or TOML file."""
+    return parameters_from_mapping(cls, read_mapping(path), source=str(path))
+
+
+def save_parameters(params: object, path: str | os.PathLike[str]) -> None:
+    """Save a parameter dataclass to a JSON or TOML file, atomically."""
+    path = Path(path)
+    mapping = parameters_to_mapping(params)
+    if path.suffix == ".json":
+        text = json.dumps(mapping, indent=2) + "\n"
+    elif path.suffix == ".toml":
+        text = tomli_w.dumps(mapping)
+    else:
+        raise ParameterFileError(f"{path}: unsupported file type (use .json or .toml)")
+    atomic_write_text(path, text)
+
+
+def parameters_to_mapping(params: object) -> dict[str, Any]:
+    """Return the plain mapping (lists for tuples) of a parameter dataclass."""
+    if not dataclasses.is_dataclass(params) or isinstance(params, type):
+        raise TypeError(f"expected a dataclass instance, got {type(params).__name__}")
+    return _plain(dataclasses.asdict(params))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {key: _plain(item) for key, item in value.items() if item is not None}
+    if isinstance(value, list | tuple):
+        return [_plain(item) for item in value]
+    return value
+
+
+def parameters_from_mapping(
+    cls: type[T], data: Mapping[str, Any], source: str = "<mapping>", prefix: str = ""
+) -> T:
+    """Build ``cls`` from ``data``, rejecting unknown, missing and mistyped keys.
+
+    Parameters
+    ----------
+    cls : dataclass type
+        The parameter class.
+    data : mapping
+        Parsed JSON or TOML.
+    source : str
+        File name used in error messages.
+    prefix : str
+        Dotted key path of ``data`` inside the file, for nested tables.
+    """
+    if not isinstance(data, Mapping):
+        raise ParameterFileError(f"{source}: '{prefix.rstrip('.') or 'top level'}' must be a table")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    for key in data:
+        if key not in fields:
+            allowed = ", ".join(fields)
+            raise ParameterFileError(
+                f"{source}: unknown key '{prefix}{key}' (allowed: {allowed})"
+            )
+    kwargs = {}
+    for name, field in fields.items():
+        if name not in data:
+            if field.default is dataclasses.MISSING and (
+                field.default_factory is dataclasses.MISSING
+            ):
+                raise ParameterFileError(f"{source}: missing key '{prefix}{name}'")
+            continue
+        kwargs[name] = _convert(hints[name], data[name], f"{prefix}{name}", source)
+    try:
+        return cls(**kwargs)
+    except ParameterFileError:
+        raise
+    except InputError as err:
+        raise ParameterFileError(f"{source}: {prefix}{err}") from None
+
+
+def _convert(hint: Any, value: Any, key: str, source: str) -> Any:
+    origin = typing.get_origin(hint)
+    args = typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        options = [arg for arg in args if arg is not type(None)]
+        if len(options) == 1:
+            return _convert(options[0], value, key, source)
+    if dataclasses.is_dataclass(hint):
+        return parameters_from_mapping(hint, value, source, prefix=f"{key}.")
+    if origin is typing.Literal:
+        if value not in args:
+            allowed = ", ".join(repr(arg) for arg in args)
+            raise ParameterFileError(f"{source}: '{key}' must be one of {allowed} (got {value!r})")
+        return value
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ParameterFileError(f"{source}: '{key}' must be a list (got {value!r})")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(
+                _convert(args[0], item, f"{key}[{i}]", source) for i, item in enumerate(value)
+            )
+        if len(value) != len(args):
+            raise ParameterFileError(
+                f"{source}: '{key}' must have {len(args)} entries (got {len(value)})"
+            )
+        return tuple(
+            _convert(arg, item, f"{key}[{i}]", source)
+            for i, (arg, item) in enumerate(zip(args, value, strict=True))
+        )
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterFileError(f"{source}: '{key}' must be a number (got {value!r})")
+        return float(value)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ParameterFileError(f"{source}: '{key}' must be an integer (got {value!r})")
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ParameterFileError(f"{source}: '{key}' must be true or false (got {value!r})")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ParameterFileError(f"{source}: '{key}' must be a string (got {value!r})")
+        return value
+    raise TypeError(f"parameter type {hint!r} of '{key}' is not supported")
