@@ -1,0 +1,88 @@
+import json
+import math
+
+import matplotlib.pyplot as plt
+import pytest
+
+from bench.report import markdown_summary, report_references, write_report
+from washout.envelope import load_envelope
+from washout.pose import POSE_DOFS
+
+
+@pytest.fixture
+def fake_results(tmp_path):
+    figure = tmp_path / "figures" / "fig9.png"
+    figure.parent.mkdir()
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    fig.savefig(figure)
+    plt.close(fig)
+    rrd = tmp_path / "rrd" / "verify-straight.rrd"
+    rrd.parent.mkdir()
+    rrd.write_bytes(b"rrd")
+    paper = load_envelope("washout/data/paper_table2_envelope.json")
+    semi = dict(zip(POSE_DOFS, paper.semi_axes, strict=True))
+    return {
+        "title": "test design",
+        "stages": [
+            {"name": "pilot", "status": "computed", "seconds": 1.25, "detail": "8 rows"},
+            {"name": "faults", "status": "not available", "seconds": None, "detail": "no API"},
+        ],
+        "table1": [
+            {
+                "axis": "pitch",
+                "task": "disturbance",
+                "feedback": "visual-motion",
+                "weights": {"W_C_att": 1.1, "W_C_rate": 0.02, "W_SCC": 0.5},
+                "std_error_deg": 3.0,
+                "crossover_rad_s": 3.6,
+                "phase_margin_deg": 41.5,
+                "closed_loop_stable": True,
+                "paper": {
+                    "weights": {"W_C_att": 1.049, "W_C_rate": 0.023, "W_SCC": 0.493},
+                    "std_error_deg": 3.1,
+                    "crossover_rad_s": 3.718,
+                    "phase_margin_deg": 40.67,
+                },
+            }
+        ],
+        "envelope": {
+            "center": dict.fromkeys(POSE_DOFS, 0.0),
+            "semi_axes": {dof: 2 * value for dof, value in semi.items()},
+            "max_velocity": dict.fromkeys(POSE_DOFS, 0.1),
+            "max_acceleration": dict.fromkeys(POSE_DOFS, 1.0),
+            "paper": semi,
+        },
+        "hexapod": {"baseline_objective": 0.5, "optimised_objective": 0.7},
+        "verification": [{"flight": "straight", "passed": True, "rrd": "rrd/verify-straight.rrd"}],
+        "figures": [{"group": "pilot", "title": "Fig. 9", "path": "figures/fig9.png"}],
+    }
+
+
+def test_report_references_resolve_and_numbers_round_trip(tmp_path, fake_results):
+    index = write_report(fake_results, tmp_path)
+    targets = report_references(index)
+    assert {"figures/fig9.png", "rrd/verify-straight.rrd", "results.json"} <= set(targets)
+    for target in targets:
+        assert (tmp_path / target).is_file(), target
+    assert json.loads((tmp_path / "results.json").read_text()) == fake_results
+    page = index.read_text()
+    assert "http" not in page  # nothing fetched from the network
+    assert "not available" in page  # missing sections are marked, not dropped
+    # Table 2 is reported in degrees for rotations: the paper's 8.46 deg pitch and its ratio 2.
+    assert "8.460" in page and "16.920" in page and "2.00" in page
+
+
+def test_markdown_summary_lists_stages_and_paper(fake_results):
+    text = markdown_summary(fake_results)
+    assert "| pilot | computed | 1.2 |" in text or "| pilot | computed | 1.3 |" in text
+    assert "3.600 (3.718)" in text
+    assert f"| theta | {2 * 8.46:.3f} | 8.460 |" in text
+    assert "Verification: 1/1 passed" in text
+
+
+def test_non_finite_result_is_refused(tmp_path, fake_results):
+    fake_results["hexapod"]["optimised_objective"] = math.nan
+    with pytest.raises(ValueError):
+        write_report(fake_results, tmp_path)
+    assert not (tmp_path / "results.json").exists()
