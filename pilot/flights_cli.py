@@ -1,11 +1,40 @@
-"""Command-line commands of this stage (see ``bench.cli``)."""
+"""``cuebench flights``: generate flight files with JSBSim, or check one (see ``bench.cli``)."""
 
 from __future__ import annotations
 
 import argparse
+import math
 
 __all__ = ["register"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add this stage's commands to the ``cuebench`` parser."""
+    flights = subparsers.add_parser(
+        "flights", help="flight files (JSBSim flown by the pilot model)"
+    )
+    commands = flights.add_subparsers(dest="flights_command", required=True, metavar="COMMAND")
+    check = commands.add_parser("check", help="validate one flight file")
+    check.add_argument("file", help="flight file (.csv, optional sidecar .json)")
+    check.set_defaults(handler=_check)
+
+
+def _check(args: argparse.Namespace) -> int:
+    from pilot.flight_file import read_flight_file
+
+    record = read_flight_file(args.file)
+    meta = record.metadata
+    peak_force = abs(record.specific_force_body).max(axis=0)
+    peak_rate = abs(record.angular_rate_body).max(axis=0)
+    print(
+        f"{args.file}: ok: {len(record.t_s)} samples, {record.duration_s:.2f} s at "
+        f"{record.sample_rate_hz:g} Hz; aircraft {meta['aircraft']}, maneuver {meta['maneuver']}, "
+        f"seed {meta['seed']}"
+    )
+    print(
+        "  peak |f| x/y/z [m/s^2]: "
+        + " ".join(f"{v:.2f}" for v in peak_force)
+        + "; peak |p|/|q|/|r| [deg/s]: "
+        + " ".join(f"{math.degrees(v):.1f}" for v in peak_rate)
+    )
+    return 0
