@@ -1,0 +1,371 @@
+"""The motion base's safety system: monitors, fault detection, and the park response.
+
+It is built the way motion bases have it (Moog 6DOF2000E: latched faults ACT_RUNAWAY,
+ENVELOPE, TORQUE_MON; responses PARK and DISABLE):
+
+Monitors (:class:`SafetyMonitor`), evaluated every control step on the sensors a
+real controller has:
+
+- servo tracking error: commanded leg length − measured leg length;
+- leg envelope: each leg inside ``[l_min + margin, l_max − margin]`` and its speed
+  below a fraction of the rated velocity;
+- acceleration: the low-passed magnitude of the cab acceleration at the pilot's head.
+
+A monitor trips when its condition has held for ``confirmation_time_s`` (a debounce
+that keeps single noisy samples from latching a fault). The detection latency of a
+fault is the time from its onset to the trip.
+
+Response (:class:`SafetyResponse`), latched at the trip:
+
+- the leg that tripped (largest exceedance) is isolated: its servo valve is bypassed,
+  the two chambers connected through an orifice, so it neither drives nor locks and
+  becomes a damper of ``bypass_damping_n_s_m``;
+- the other legs are driven, under power, from where they are to the park length
+  ``l_min + park_margin_m`` (the settled position) on a profile limited in velocity and
+  acceleration (:func:`park_profile`): first each leg's motion at the trip is stopped,
+  then all move together on one trapezoidal velocity profile, so the platform takes a
+  straight path in leg space;
+- the end-stop cushions on the slide limits are the last line: the isolated leg comes
+  to rest on its lower cushion.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pilot.validation import InputError, require_positive, require_range
+
+__all__ = [
+    "MONITORS",
+    "ParkProfile",
+    "SafetyError",
+    "SafetyMonitor",
+    "SafetyParameters",
+    "SafetyResponse",
+    "Trip",
+    "park_profile",
+]
+
+#: Names of the monitors, in the order they are evaluated.
+MONITORS: tuple[str, ...] = ("tracking", "leg_position", "leg_velocity", "acceleration")
+
+
+class SafetyError(InputError):
+    """A safety-system parameter outside its allowed range."""
+
+
+@dataclass(frozen=True)
+class SafetyParameters:
+    """Thresholds, detection and response of the safety system (SI units).
+
+    Parameters
+    ----------
+    tracking_error_limit_m : float
+        Trip when |commanded − measured leg length| exceeds this [m]. It must sit
+        above the healthy servo's tracking error on the flight trajectories.
+    leg_length_margin_m : float
+        Trip when a leg comes closer than this to either end of its stroke [m].
+    leg_velocity_fraction : float
+        Trip when a leg's speed exceeds this fraction of the rated velocity.
+    acceleration_limit_m_s2 : float
+        Trip when the low-passed cab acceleration at the pilot's head exceeds this
+        [m/s²]. 0.8 g is above the base's own performance (Moog 6DOF2000E: heave
+        −0.5/+0.7 g, surge and sway ±0.6 g), so a healthy run never trips it.
+    acceleration_filter_hz : float
+        Corner of the first-order low-pass on the acceleration monitor [Hz].
+    confirmation_time_s : float
+        A condition must hold this long before the monitor trips [s].
+    park_velocity_m_s : float
+        Leg speed limit of the park profile [m/s].
+    park_acceleration_m_s2 : float
+        Leg acceleration limit of the park profile [m/s²].
+    park_margin_m : float
+        Park length above the minimum leg length [m] (clear of the lower cushions).
+    bypass_damping_n_s_m : float
+        Damping of the isolated leg's bypass orifice [N·s/m]. With 20 kN·s/m a leg
+        carrying 1 kN of the platform's weight settles at 5 cm/s.
+    """
+
+    tracking_error_limit_m: float = 0.008
+    leg_length_margin_m: float = 0.004
+    leg_velocity_fraction: float = 0.9
+    acceleration_limit_m_s2: float = 0.8 * 9.80665
+    acceleration_filter_hz: float = 20.0
+    confirmation_time_s: float = 0.004
+    park_velocity_m_s: float = 0.05
+    park_acceleration_m_s2: float = 0.5
+    park_margin_m: float = 0.01
+    bypass_damping_n_s_m: float = 20000.0
+
+    def __post_init__(self) -> None:
+        require_range("tracking_error_limit_m", self.tracking_error_limit_m, 0.0, 0.1,
+                      open_low=True, error=SafetyError)
+        require_range("leg_length_margin_m", self.leg_length_margin_m, 0.0, 0.05,
+                      error=SafetyError)
+        require_range("leg_velocity_fraction", self.leg_velocity_fraction, 0.0, 1.5,
+                      open_low=True, error=SafetyError)
+        require_positive("acceleration_limit_m_s2", self.acceleration_limit_m_s2, SafetyError)
+        require_range("acceleration_filter_hz", self.acceleration_filter_hz, 0.0, 500.0,
+                      open_low=True, error=SafetyError)
+        require_range("confirmation_time_s", self.confirmation_time_s, 0.0, 1.0,
+                      error=SafetyError)
+        require_range("park_velocity_m_s", self.park_velocity_m_s, 0.0, 1.0,
+                      open_low=True, error=SafetyError)
+        require_range("park_acceleration_m_s2", self.park_acceleration_m_s2, 0.0, 50.0,
+                      open_low=True, error=SafetyError)
+        require_range("park_margin_m", self.park_margin_m, 0.0, 0.1, error=SafetyError)
+        require_positive("bypass_damping_n_s_m", self.bypass_damping_n_s_m, SafetyError)
+
+
+@dataclass(frozen=True)
+class Trip:
+    """A latched fault detection.
+
+    Attributes
+    ----------
+    time_s : float
+        When the monitor tripped [s].
+    monitor : str
+        Which monitor (one of :data:`MONITORS`).
+    leg : int or None
+        The leg with the largest exceedance; None for the acceleration monitor.
+    value : float
+        The monitored value at the trip (m, m/s or m/s²).
+    """
+
+    time_s: float
+    monitor: str
+    leg: int | None
+    value: float
+
+
+class SafetyMonitor:
+    """Evaluates the monitors each step and latches the first trip.
+
+    Parameters
+    ----------
+    params : SafetyParameters
+        Thresholds.
+    leg_min_m, leg_max_m : float
+        The stroke's ends (the mechanical stops) [m].
+    velocity_rating_m_s : float
+        The actuator's rated velocity [m/s].
+    timestep_s : float
+        The control period [s] (for the filter and the confirmation time).
+    """
+
+    def __init__(
+        self,
+        params: SafetyParameters,
+        leg_min_m: float,
+        leg_max_m: float,
+        velocity_rating_m_s: float,
+        timestep_s: float,
+    ) -> None:
+        self.params = params
+        self._low = leg_min_m + params.leg_length_margin_m
+        self._high = leg_max_m - params.leg_length_margin_m
+        self._velocity_limit = params.leg_velocity_fraction * velocity_rating_m_s
+        self._dt = require_positive("timestep_s", timestep_s, SafetyError)
+        self._alpha = 1.0 - math.exp(-2.0 * math.pi * params.acceleration_filter_hz * timestep_s)
+        self._held_s = {name: np.zeros(6 if name != "acceleration" else 1) for name in MONITORS}
+        self._filtered_acceleration: float | None = None
+        self.trip: Trip | None = None
+
+    @property
+    def filtered_acceleration_m_s2(self) -> float:
+        """The acceleration monitor's current low-passed value [m/s²]."""
+        return 0.0 if self._filtered_acceleration is None else self._filtered_acceleration
+
+    def update(
+        self,
+        time_s: float,
+        commanded_lengths_m: np.ndarray,
+        lengths_m: np.ndarray,
+        velocities_m_s: np.ndarray,
+        head_acceleration_m_s2: float,
+    ) -> Trip | None:
+        """Feed one step of sensor data; return the trip once latched (else None)."""
+        if self._filtered_acceleration is None:
+            self._filtered_acceleration = float(head_acceleration_m_s2)
+        else:
+            self._filtered_acceleration += self._alpha * (
+                head_acceleration_m_s2 - self._filtered_acceleration
+            )
+        if self.trip is not None:
+            return self.trip
+        lengths = np.asarray(lengths_m, dtype=np.float64)
+        values = {
+            "tracking": np.abs(np.asarray(commanded_lengths_m) - lengths),
+            "leg_position": np.maximum(self._low - lengths, lengths - self._high),
+            "leg_velocity": np.abs(np.asarray(velocities_m_s, dtype=np.float64)),
+            "acceleration": np.array([self._filtered_acceleration]),
+        }
+        limits = {
+            "tracking": self.params.tracking_error_limit_m,
+            "leg_position": 0.0,
+            "leg_velocity": self._velocity_limit,
+            "acceleration": self.params.acceleration_limit_m_s2,
+        }
+        for name in MONITORS:
+            value = values[name]
+            exceeded = ~(value <= limits[name])  # NaN counts as exceeded
+            held = self._held_s[name]
+            held[:] = np.where(exceeded, held + self._dt, 0.0)
+            # The first exceeding sample counts as held for one period.
+            if np.any(held >= self.params.confirmation_time_s + self._dt - 1e-12):
+                excess = np.nan_to_num(value - limits[name], nan=np.inf)
+                index = int(np.argmax(np.where(exceeded, excess, -np.inf)))
+                leg = None if name == "acceleration" else index
+                self.trip = Trip(float(time_s), name, leg, float(value[index]))
+                return self.trip
+        return None
+
+
+@dataclass(frozen=True)
+class ParkProfile:
+    """A leg-space park trajectory: stop every leg, then one synchronised trapezoid.
+
+    Built by :func:`park_profile`; evaluate with :meth:`position` and :meth:`velocity`
+    at a time since the trip.
+    """
+
+    start_m: tuple[float, ...]
+    start_velocity_m_s: tuple[float, ...]
+    target_m: tuple[float, ...]
+    stop_duration_s: float
+    ramp_duration_s: float
+    cruise_duration_s: float
+    peak_velocity_m_s: float
+    acceleration_m_s2: float
+
+    @property
+    def duration_s(self) -> float:
+        """Time from the trip until every leg is at its park length [s]."""
+        return self.stop_duration_s + 2.0 * self.ramp_duration_s + self.cruise_duration_s
+
+    def _stopped_m(self) -> np.ndarray:
+        return np.asarray(self.start_m) + 0.5 * np.asarray(self.start_velocity_m_s) * (
+            self.stop_duration_s
+        )
+
+    def _path(self, tau: float) -> tuple[float, float]:
+        """Distance and speed along the trapezoid at time ``tau`` after the stop."""
+        ramp, cruise = self.ramp_duration_s, self.cruise_duration_s
+        peak, accel = self.peak_velocity_m_s, self.acceleration_m_s2
+        total = 2.0 * ramp + cruise
+        tau = min(max(tau, 0.0), total)
+        if tau < ramp:
+            return 0.5 * accel * tau**2, accel * tau
+        if tau < ramp + cruise:
+            return 0.5 * accel * ramp**2 + peak * (tau - ramp), peak
+        left = total - tau
+        distance = accel * ramp**2 + peak * cruise
+        return distance - 0.5 * accel * left**2, accel * left
+
+    def _direction(self) -> np.ndarray:
+        span = np.asarray(self.target_m) - self._stopped_m()
+        length = np.max(np.abs(span))
+        return span / length if length > 0 else np.zeros_like(span)
+
+    def position(self, time_s: float) -> np.ndarray:
+        """Leg lengths [m] at ``time_s`` after the trip."""
+        v0 = np.asarray(self.start_velocity_m_s)
+        t_stop = self.stop_duration_s
+        if time_s < t_stop:
+            return np.asarray(self.start_m) + v0 * (time_s - 0.5 * time_s**2 / t_stop)
+        distance, _ = self._path(time_s - t_stop)
+        return self._stopped_m() + self._direction() * distance
+
+    def velocity(self, time_s: float) -> np.ndarray:
+        """Leg velocities [m/s] at ``time_s`` after the trip."""
+        v0 = np.asarray(self.start_velocity_m_s)
+        t_stop = self.stop_duration_s
+        if time_s < t_stop:
+            return v0 * (1.0 - time_s / t_stop)
+        _, speed = self._path(time_s - t_stop)
+        return self._direction() * speed
+
+
+def park_profile(
+    start_m: np.ndarray,
+    start_velocity_m_s: np.ndarray,
+    target_m: np.ndarray,
+    max_velocity_m_s: float,
+    max_acceleration_m_s2: float,
+) -> ParkProfile:
+    """Plan the park motion of the legs from their state at the trip.
+
+    Every leg first decelerates to rest at no more than ``max_acceleration_m_s2``
+    (all over the same time, set by the fastest leg); then all legs move together to
+    ``target_m`` on one trapezoidal velocity profile whose leg speeds and
+    accelerations stay within the limits (the leg with the longest way sets it).
+
+    Parameters
+    ----------
+    start_m, start_velocity_m_s, target_m : array (6,)
+        Leg set-points [m] and velocities [m/s] at the trip, and the park lengths [m].
+    max_velocity_m_s, max_acceleration_m_s2 : float
+        Limits of every leg's speed [m/s] and acceleration [m/s²].
+    """
+    v_max = require_positive("max_velocity_m_s", max_velocity_m_s, SafetyError)
+    a_max = require_positive("max_acceleration_m_s2", max_acceleration_m_s2, SafetyError)
+    start = np.asarray(start_m, dtype=np.float64)
+    v0 = np.asarray(start_velocity_m_s, dtype=np.float64)
+    target = np.asarray(target_m, dtype=np.float64)
+    stop = float(np.max(np.abs(v0))) / a_max
+    stopped = start + 0.5 * v0 * stop
+    distance = float(np.max(np.abs(target - stopped)))
+    if distance >= v_max**2 / a_max:
+        ramp, peak = v_max / a_max, v_max
+        cruise = (distance - v_max**2 / a_max) / v_max
+    else:
+        ramp = math.sqrt(distance / a_max)
+        peak, cruise = a_max * ramp, 0.0
+    return ParkProfile(
+        tuple(start.tolist()), tuple(v0.tolist()), tuple(target.tolist()),
+        stop, ramp, cruise, peak, a_max,
+    )
+
+
+class SafetyResponse:
+    """The latched response: isolate the tripped leg, park the others.
+
+    Parameters
+    ----------
+    params : SafetyParameters
+        The response's limits.
+    leg_min_m : float
+        The minimum leg length [m]; the park length is ``leg_min_m + park_margin_m``.
+    """
+
+    def __init__(self, params: SafetyParameters, leg_min_m: float) -> None:
+        self.params = params
+        self.park_length_m = leg_min_m + params.park_margin_m
+        self.trip: Trip | None = None
+        self.profile: ParkProfile | None = None
+
+    @property
+    def isolated_leg(self) -> int | None:
+        """The leg whose valve is bypassed (None before a trip or for a cab trip)."""
+        return None if self.trip is None else self.trip.leg
+
+    def engage(self, trip: Trip, setpoints_m: np.ndarray, velocities_m_s: np.ndarray) -> None:
+        """Latch the response at ``trip``, from the servos' set-points and commands."""
+        self.trip = trip
+        self.profile = park_profile(
+            setpoints_m,
+            velocities_m_s,
+            np.full(6, self.park_length_m),
+            self.params.park_velocity_m_s,
+            self.params.park_acceleration_m_s2,
+        )
+
+    def setpoints_m(self, time_s: float) -> np.ndarray:
+        """The park set-points [m] at run time ``time_s`` (after :meth:`engage`)."""
+        if self.profile is None or self.trip is None:
+            raise RuntimeError("the safety response is not engaged")
+        return self.profile.position(time_s - self.trip.time_s)

@@ -1,0 +1,44 @@
+"""Tests of bench.parallel: local process pool, serial, and a Dask LocalCluster."""
+
+import math
+
+import pytest
+
+from bench.parallel import SchedulerError, run_parallel
+
+ITEMS = [4.0, -1.0, 9.0, 16.0]
+
+
+def _check(outcomes):
+    assert [o.index for o in outcomes] == [0, 1, 2, 3]
+    assert [o.ok for o in outcomes] == [True, False, True, True]
+    assert [o.value for o in outcomes if o.ok] == [2.0, 3.0, 4.0]
+    assert "ValueError: math domain error" in outcomes[1].error
+    assert "Traceback" in outcomes[1].traceback
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_local_runs_every_task_and_reports_failures(workers):
+    _check(run_parallel(math.sqrt, ITEMS, workers=workers))
+
+
+def test_dask_local_cluster_runs_every_task_and_reports_failures():
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        _check(run_parallel(math.sqrt, ITEMS, scheduler=cluster.scheduler_address))
+
+
+def test_unreachable_scheduler_is_an_input_error():
+    with pytest.raises(SchedulerError, match="cannot connect"):
+        run_parallel(math.sqrt, ITEMS, scheduler="tcp://127.0.0.1:1", connect_timeout_s=1.0)
+
+
+def test_bad_worker_count():
+    with pytest.raises(SchedulerError, match="workers must be >= 1"):
+        run_parallel(math.sqrt, ITEMS, workers=0)
+
+
+def test_no_items():
+    assert run_parallel(math.sqrt, []) == []

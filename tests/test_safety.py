@@ -1,0 +1,141 @@
+"""Tests of bench.safety on synthetic signals: monitors, latency, the park profile."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from bench.safety import (
+    SafetyError,
+    SafetyMonitor,
+    SafetyParameters,
+    SafetyResponse,
+    park_profile,
+)
+
+DT = 0.001
+L_MIN, L_MAX, V_RATING = 1.0, 1.2, 0.3
+
+
+def _monitor(**changes):
+    return SafetyMonitor(SafetyParameters(**changes), L_MIN, L_MAX, V_RATING, DT)
+
+
+def _run(monitor, n, commanded, lengths, velocities, acceleration):
+    for k in range(n):
+        t = k * DT
+        trip = monitor.update(t, commanded(t), lengths(t), velocities(t), acceleration(t))
+        if trip is not None:
+            return trip
+    return None
+
+
+HOLD = np.full(6, 1.1)
+
+
+def test_healthy_signals_never_trip():
+    monitor = _monitor()
+    trip = _run(monitor, 2000, lambda t: HOLD, lambda t: HOLD + 0.001 * np.sin(t),
+                lambda t: np.full(6, 0.1), lambda t: 3.0)
+    assert trip is None
+
+
+@pytest.mark.parametrize("confirmation", [0.0, 0.004, 0.01])
+def test_tracking_trip_time_is_crossing_plus_confirmation(confirmation):
+    # Leg 2 drifts away at 0.5 m/s from t = 0.1 s: 8 mm is crossed at t = 0.116 s.
+    monitor = _monitor(confirmation_time_s=confirmation)
+
+    def lengths(t):
+        out = HOLD.copy()
+        out[2] += 0.5 * max(t - 0.1, 0.0)
+        return out
+
+    trip = _run(monitor, 1000, lambda t: HOLD, lengths, lambda t: np.zeros(6), lambda t: 0.0)
+    assert trip.monitor == "tracking" and trip.leg == 2
+    crossing = 0.1 + 0.008 / 0.5
+    assert crossing + confirmation - DT <= trip.time_s <= crossing + confirmation + DT
+    assert monitor.trip is trip  # latched
+
+
+def test_envelope_velocity_acceleration_and_nan_trip():
+    fast = np.zeros(6)
+    fast[5] = 0.95 * V_RATING
+    trip = _run(_monitor(), 100, lambda t: HOLD, lambda t: HOLD, lambda t: fast, lambda t: 0.0)
+    assert (trip.monitor, trip.leg) == ("leg_velocity", 5)
+
+    low = HOLD.copy()
+    low[1] = L_MIN + 0.002
+    trip = _run(_monitor(), 100, lambda t: low, lambda t: low, lambda t: np.zeros(6),
+                lambda t: 0.0)
+    assert (trip.monitor, trip.leg) == ("leg_position", 1)
+
+    # A 1 g step through the 20 Hz filter reaches 0.8 g after ln(5)/(2π·20) = 12.8 ms.
+    trip = _run(_monitor(), 100, lambda t: HOLD, lambda t: HOLD, lambda t: np.zeros(6),
+                lambda t: 9.80665 if t > 0.01 else 0.0)
+    assert trip.monitor == "acceleration" and trip.leg is None
+    expected = 0.01 + np.log(5.0) / (2 * np.pi * 20.0) + 0.004
+    assert abs(trip.time_s - expected) < 2.5 * DT
+
+    bad = HOLD.copy()
+    bad[3] = np.nan
+    trip = _run(_monitor(), 100, lambda t: HOLD, lambda t: bad, lambda t: np.zeros(6),
+                lambda t: 0.0)
+    assert trip is not None and trip.leg == 3
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "match"),
+    [
+        ("tracking_error_limit_m", 0.0, r"tracking_error_limit_m must be in \(0, 0.1\]"),
+        ("park_velocity_m_s", -1.0, "park_velocity_m_s must be in"),
+        ("bypass_damping_n_s_m", 0.0, "bypass_damping_n_s_m must be > 0"),
+        ("confirmation_time_s", float("inf"), "confirmation_time_s must be finite"),
+    ],
+)
+def test_bad_parameters_are_rejected(field, value, match):
+    with pytest.raises(SafetyError, match=match):
+        SafetyParameters(**{field: value})
+
+
+vectors = st.lists(st.floats(-0.3, 0.3), min_size=6, max_size=6).map(np.array)
+
+
+@given(start=vectors, velocity=vectors, v_max=st.floats(0.01, 0.5), a_max=st.floats(0.1, 10.0))
+def test_park_profile_respects_limits_and_ends_at_park(start, velocity, v_max, a_max):
+    start = start + 1.1
+    target = np.full(6, 1.01)
+    profile = park_profile(start, velocity, target, v_max, a_max)
+    np.testing.assert_allclose(profile.position(0.0), start, atol=1e-12)
+    np.testing.assert_allclose(profile.velocity(0.0), velocity, atol=1e-12)
+    np.testing.assert_allclose(profile.position(profile.duration_s), target, atol=1e-9)
+    np.testing.assert_allclose(profile.velocity(profile.duration_s), 0.0, atol=1e-9)
+    times = np.linspace(0.0, profile.duration_s, 801)
+    positions = np.array([profile.position(t) for t in times])
+    speeds = np.array([profile.velocity(t) for t in times])
+    # The velocity is the derivative of the position (central differences) ...
+    step = times[1] - times[0]
+    if step > 0:
+        np.testing.assert_allclose(
+            np.gradient(positions, step, axis=0)[1:-1], speeds[1:-1],
+            atol=a_max * step * 1.01 + 1e-9,
+        )
+        # ... and the acceleration stays within the limit.
+        assert np.max(np.abs(np.diff(speeds, axis=0))) <= a_max * step * (1 + 1e-9) + 1e-12
+    after_stop = times >= profile.stop_duration_s
+    assert np.max(np.abs(speeds[after_stop])) <= v_max * (1 + 1e-9)
+
+
+def test_park_profile_duration_against_a_hand_calculation():
+    # At rest, 0.1 m to go at 0.05 m/s and 0.5 m/s²: 0.1 s ramps, 1.9 s cruise → 2.1 s.
+    profile = park_profile(np.full(6, 1.11), np.zeros(6), np.full(6, 1.01), 0.05, 0.5)
+    assert profile.duration_s == pytest.approx(2.1, rel=1e-12)
+
+
+def test_response_parks_at_the_margin_above_the_stop():
+    response = SafetyResponse(SafetyParameters(park_margin_m=0.01), L_MIN)
+    from bench.safety import Trip
+
+    response.engage(Trip(2.0, "tracking", 4, 0.01), np.full(6, 1.1), np.zeros(6))
+    assert response.isolated_leg == 4
+    np.testing.assert_allclose(response.setpoints_m(2.0), 1.1)
+    np.testing.assert_allclose(response.setpoints_m(100.0), L_MIN + 0.01)
