@@ -8,7 +8,41 @@ from pilot.flight_file import FlightFileError, FlightRecord, read_flight_file, w
 from pilot.parameter_files import ParameterFileError, load_parameters, save_parameters
 from pilot.validation import InputError
 
+# The pilot–aircraft analysis imports python-control and scipy: its names load
+# on first use (PEP 562), so `cuebench --help` stays fast.
+_LAZY = {
+    "Adaptation": "pilot.adaptation",
+    "Aircraft": "pilot.aircraft",
+    "AircraftError": "pilot.aircraft",
+    "GENERIC_PILOT": "pilot.pilot_model",
+    "LoopMetrics": "pilot.loop",
+    "MotionCueing": "pilot.loop",
+    "Multisine": "pilot.multisine",
+    "PaperRow": "pilot.paper_table",
+    "PilotController": "pilot.controller",
+    "PilotModel": "pilot.pilot_model",
+    "PilotParameterError": "pilot.pilot_model",
+    "PilotWeights": "pilot.pilot_model",
+    "TaskSettings": "pilot.multisine",
+    "WRIGHT_FLYER_PILOT": "pilot.pilot_model",
+    "adapt_weights": "pilot.adaptation",
+    "evaluate_loop": "pilot.loop",
+    "load_aircraft": "pilot.aircraft",
+    "paper_table1": "pilot.paper_table",
+    "pilot_response": "pilot.loop",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'pilot' has no attribute {name!r}")
+
+
 __all__ = [
+    *_LAZY,
     "FlightFileError",
     "FlightRecord",
     "InputError",

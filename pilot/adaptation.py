@@ -1,0 +1,134 @@
+"""Adaptation of the pilot model's weights to an aircraft (paper Eq. 1, Table 1).
+
+The sensory weights W_i are the only free parameters of the descriptive model.
+They are chosen to minimise J = σ_e² + Q σ_u² + R σ_u̇² over the bounded box
+0 ≤ W_i ≤ ``WEIGHT_BOUND``, subject to a stable closed loop (Nyquist count with
+exact delays). J comes from the multisine spectrum (``pilot.loop``), so one
+evaluation costs microseconds: a coarse vectorised grid picks the start points,
+then bounded Nelder–Mead (``scipy.optimize.minimize``) refines the best ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from pilot.aircraft import Aircraft, require_axis, require_task
+from pilot.loop import (
+    NYQUIST_OMEGA_RAD_S,
+    LoopMetrics,
+    MotionCueing,
+    _Loop,
+    _stable,
+    _variances,
+    evaluate_loop,
+)
+from pilot.pilot_model import PilotModel, PilotParameterError, PilotWeights
+
+__all__ = ["FEEDBACK_CONDITIONS", "WEIGHT_BOUND", "Adaptation", "adapt_weights"]
+
+#: Real-flight feedback conditions: visual only, visual and motion.
+FEEDBACK_CONDITIONS = ("visual", "visual-motion")
+#: Upper bound of every weight.
+WEIGHT_BOUND = 12.0
+_GRID = np.array([0.0, 0.05, 0.15, 0.3, 0.5, 0.8, 1.2, 1.8, 2.7, 4.0, 6.0, 9.0])
+_STARTS = 3
+_UNSTABLE_COST = 1e6
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """Adapted weights and the metrics of the loop they give."""
+
+    axis: str
+    task: str
+    feedback: str
+    weights: PilotWeights
+    metrics: LoopMetrics
+
+    def to_dict(self) -> dict[str, object]:
+        """Row mapping: axis, task, feedback, the metrics keys and weights."""
+        return {"axis": self.axis, "task": self.task, "feedback": self.feedback,
+                **self.metrics.to_dict(), "weights": self.weights.to_dict()}
+
+
+def require_feedback(feedback: str) -> str:
+    """Return ``feedback`` if it is a real-flight condition, else raise naming it."""
+    if feedback not in FEEDBACK_CONDITIONS:
+        raise PilotParameterError(
+            f"feedback must be one of {', '.join(FEEDBACK_CONDITIONS)} (got {feedback!r})"
+        )
+    return feedback
+
+
+def adapt_weights(
+    aircraft: Aircraft,
+    axis: str,
+    task: str,
+    feedback: str,
+    *,
+    pilot: PilotModel | None = None,
+    cueing: MotionCueing | None = None,
+) -> Adaptation:
+    """Weights minimising J for ``axis`` × ``task`` × ``feedback``.
+
+    Parameters
+    ----------
+    feedback : {'visual', 'visual-motion'}
+        'visual' fixes W_SCC = 0 (unless ``cueing`` is given: then all three
+        weights are free, for the simulator rows).
+    cueing : MotionCueing, optional
+        Simulator cueing; None is real flight.
+    """
+    require_axis(axis)
+    require_task(task)
+    require_feedback(feedback)
+    free = np.array([True, True, feedback == "visual-motion" or cueing is not None])
+    settings = aircraft.task_settings(axis, task)
+    signal = _Loop(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
+    nyquist = _Loop(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
+    unstable_poles = aircraft.unstable_pole_count(axis)
+    amplitudes = settings.signal.amplitudes_rad
+
+    def cost(weights: np.ndarray) -> np.ndarray:
+        var_e, var_u, var_du = _variances(signal, weights, task, amplitudes)
+        return var_e + settings.Q * var_u + settings.R * var_du
+
+    def full(x: np.ndarray) -> np.ndarray:
+        weights = np.zeros((*x.shape[:-1], 3))
+        weights[..., free] = x
+        return weights
+
+    def objective(x: np.ndarray) -> float:
+        weights = full(np.clip(x, 0.0, WEIGHT_BOUND))
+        if not _stable(nyquist, weights, unstable_poles):
+            return _UNSTABLE_COST
+        return float(cost(weights))
+
+    grid = np.stack(np.meshgrid(*[_GRID] * int(free.sum()), indexing="ij"), -1)
+    grid = grid.reshape(-1, int(free.sum()))
+    order = np.argsort(cost(full(grid)))
+    starts = []
+    for index in order:
+        if _stable(nyquist, full(grid[index]), unstable_poles):
+            starts.append(grid[index])
+            if len(starts) == _STARTS:
+                break
+    if not starts:
+        raise PilotParameterError(
+            f"no stabilising weights found for {axis}/{task}/{feedback} in [0, {WEIGHT_BOUND}]"
+        )
+    best = None
+    bounds = [(0.0, WEIGHT_BOUND)] * int(free.sum())
+    for start in starts:
+        result = optimize.minimize(
+            objective, start, method="Nelder-Mead", bounds=bounds,
+            options={"xatol": 1e-4, "fatol": 1e-12, "maxiter": 2000},
+        )
+        if best is None or result.fun < best.fun:
+            best = result
+    weights = PilotWeights(*full(np.clip(best.x, 0.0, WEIGHT_BOUND)))
+    metrics = evaluate_loop(aircraft, axis, task, weights, pilot=pilot, cueing=cueing)
+    return Adaptation(axis, task, feedback, weights, metrics)

@@ -1,0 +1,243 @@
+"""The pilot–aircraft loop: pilot response, margins, stability and cost J.
+
+The loop of paper Fig. 2 (real flight) and Fig. 5 (simulator). The pilot's
+output is u = H_i·[H_vis(e) − W_SCC·H_SCC(α)] with H_i = e^(−jωτ)·H_nm,
+H_vis = W_C,att·H_C,att + W_C,rate·H_C,rate·jω and α the felt angular
+acceleration. With a motion-cueing system the lumped simulation delay D acts on
+what the pilot sees and feels, so the displayed attitude is y_d = D·H_c·u and
+the felt acceleration is (jω)²·A(jω)·y_d, with A the cueing system's attitude
+response (Fig. 6). Real flight is A = 1, D = 1. Then
+
+* disturbance task (e = −y_d): H_p = H_i·[H_vis + W_SCC·H_SCC·(jω)²·A]   (Eq. 6)
+* maneuver task (e = i − y_d): H_p = H_i·H_vis / (1 + W_SCC·H_SCC·(jω)²·A·H_i·D·H_c)   (Eq. 5)
+
+and the open loop used for the margins is L = H_p·D·H_c. Delays are exact
+(e^(−jωτ)); margins come from ``control.stability_margins`` on an FRD. Both
+tasks share the characteristic equation 1 + H_i·D·H_c·[H_vis + W_SCC·H_SCC·(jω)²·A]
+= 0, whose right-half-plane roots are counted with the Nyquist criterion (the
+aircraft's unstable poles are known; A is assumed stable).
+
+Cost (Eq. 1), per sample, so proportional to the paper's sum:
+J = σ_e² + Q·σ_u² + R·σ_u̇², computed from the multisine spectrum:
+σ_e² = Σ A_k²/2·|S_k|², σ_u² = Σ A_k²/2·|H_p,k S_k|², σ_u̇² = Σ A_k²/2·ω_k²|H_p,k S_k|²,
+S = 1/(1 + L). In the disturbance task the attitude disturbance has the
+multisine's amplitudes (w at the control input scaled by 1/|H_c|); in the
+maneuver task the forcing function does. e is the attitude error the pilot sees.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import control
+import numpy as np
+
+from pilot.aircraft import Aircraft, require_axis, require_task
+from pilot.pilot_model import PilotModel, PilotWeights
+
+__all__ = [
+    "LoopMetrics",
+    "MotionCueing",
+    "evaluate_loop",
+    "pilot_response",
+]
+
+#: Frequency grid of the margins [rad/s].
+MARGIN_OMEGA_RAD_S = np.logspace(-2.0, 2.5, 3000)
+#: Frequency grid of the Nyquist count [rad/s] (0 and a dense log grid).
+NYQUIST_OMEGA_RAD_S = np.concatenate(([0.0], np.logspace(-3.0, 3.0, 3000)))
+
+
+@runtime_checkable
+class MotionCueing(Protocol):
+    """A simulator's motion cueing as the pilot loop sees it (paper Fig. 5–6).
+
+    Attributes
+    ----------
+    simulation_delay_s : float
+        Lumped simulation time delay [s], in series with the aircraft for what
+        the pilot sees and feels.
+    """
+
+    simulation_delay_s: float
+
+    def attitude_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
+        """Complex simulator attitude / aircraft attitude as felt by the canals."""
+        ...
+
+
+@dataclass(frozen=True)
+class LoopMetrics:
+    """Metrics of one closed pilot–aircraft loop (paper Table 1).
+
+    Attributes
+    ----------
+    crossover_rad_s : float
+        Highest gain-crossover frequency ω_c of L [rad/s] (NaN: |L| never crosses 1).
+    phase_margin_deg : float
+        Phase margin φ_m at ω_c [deg].
+    std_error_deg : float
+        Standard deviation of the attitude error [deg] (inf if unstable).
+    std_control : float
+        Standard deviation of the pilot's control output [control unit].
+    cost : float
+        J = σ_e² + Q σ_u² + R σ_u̇² [rad²] (inf if unstable).
+    closed_loop_stable : bool
+        Nyquist count of the closed loop with exact delays.
+    """
+
+    crossover_rad_s: float
+    phase_margin_deg: float
+    std_error_deg: float
+    std_control: float
+    cost: float
+    closed_loop_stable: bool
+
+    def to_dict(self) -> dict[str, float | bool | None]:
+        """JSON-ready mapping; non-finite numbers become None."""
+        out: dict[str, float | bool | None] = {}
+        for key in ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "std_control",
+                    "cost"):
+            value = float(getattr(self, key))
+            out[key] = value if math.isfinite(value) else None
+        out["closed_loop_stable"] = bool(self.closed_loop_stable)
+        return out
+
+
+class _Loop:
+    """Frequency responses of one aircraft axis, pilot and cueing on a grid."""
+
+    def __init__(self, aircraft: Aircraft, axis: str, pilot: PilotModel | None,
+                 cueing: MotionCueing | None, omega: np.ndarray) -> None:
+        pilot = aircraft.pilot if pilot is None else pilot
+        self.omega = np.asarray(omega, dtype=float)
+        s = 1j * self.omega
+        ch = pilot.channel_responses(self.omega)
+        self.hc = aircraft.frequency_response(axis, self.omega)
+        if cueing is None:
+            self.delay = np.ones_like(s)
+            self.felt = np.ones_like(s)
+        else:
+            self.delay = np.exp(-s * float(cueing.simulation_delay_s))
+            self.felt = np.asarray(cueing.attitude_response(axis, self.omega), dtype=complex)
+        # Channels from the displayed attitude: visual att, visual rate, canals (felt).
+        self.channels = np.stack([ch["att"], ch["rate"], ch["scc"] * self.felt], axis=-1)
+        self.hi = ch["Hi"]
+        self.plant = self.delay * self.hc  # displayed attitude per unit control
+
+    def pilot(self, weights: np.ndarray, task: str) -> np.ndarray:
+        """H_p(jω) for weights of shape (..., 3); result (..., n_omega)."""
+        w = np.asarray(weights, dtype=float)[..., None, :]
+        if task == "disturbance":
+            return self.hi * np.sum(w * self.channels, axis=-1)
+        vis = np.sum(w[..., :2] * self.channels[:, :2], axis=-1)
+        inner = w[..., 2] * self.channels[:, 2] * self.hi * self.plant
+        return self.hi * vis / (1.0 + inner)
+
+    def characteristic(self, weights: np.ndarray) -> np.ndarray:
+        """1 + H_i·D·H_c·Σ W_i·channel_i (both tasks), shape (..., n_omega)."""
+        w = np.asarray(weights, dtype=float)[..., None, :]
+        return 1.0 + self.hi * self.plant * np.sum(w * self.channels, axis=-1)
+
+
+def _encirclements(values: np.ndarray) -> np.ndarray:
+    """Counter-clockwise encirclements of 0 by a conjugate-symmetric curve on ω ≥ 0."""
+    phase = np.unwrap(np.angle(values), axis=-1)
+    return np.rint((phase[..., -1] - phase[..., 0]) / np.pi).astype(int)
+
+
+def _stable(nyquist: _Loop, weights: np.ndarray, unstable_poles: int) -> np.ndarray:
+    """Closed-loop stability by the Nyquist count, for weights of shape (..., 3)."""
+    # Z = P − N: closed-loop RHP roots = open-loop RHP poles − CCW encirclements.
+    return unstable_poles - _encirclements(nyquist.characteristic(weights)) == 0
+
+
+def _variances(loop: _Loop, weights: np.ndarray, task: str, amplitudes: np.ndarray):
+    hp = loop.pilot(weights, task)
+    sens = 1.0 / (1.0 + hp * loop.plant)
+    power = amplitudes**2 / 2.0
+    var_e = np.sum(power * np.abs(sens) ** 2, axis=-1)
+    var_u = np.sum(power * np.abs(hp * sens) ** 2, axis=-1)
+    var_du = np.sum(power * loop.omega**2 * np.abs(hp * sens) ** 2, axis=-1)
+    return var_e, var_u, var_du
+
+
+def _margins(loop: _Loop, weights: np.ndarray, task: str) -> tuple[float, float]:
+    open_loop = loop.pilot(weights, task) * loop.plant
+    _, pm, _, _, wgc, _ = control.stability_margins(
+        control.frd(open_loop, loop.omega), returnall=True
+    )
+    wgc, pm = np.atleast_1d(wgc), np.atleast_1d(pm)
+    if wgc.size == 0:
+        return math.nan, math.nan
+    i = int(np.argmax(wgc))
+    return float(wgc[i]), float(pm[i])
+
+
+def _weights_array(weights: PilotWeights) -> np.ndarray:
+    if not isinstance(weights, PilotWeights):
+        raise TypeError(f"weights must be PilotWeights, got {type(weights).__name__}")
+    return weights.array
+
+
+def evaluate_loop(
+    aircraft: Aircraft,
+    axis: str,
+    task: str,
+    weights: PilotWeights,
+    *,
+    pilot: PilotModel | None = None,
+    cueing: MotionCueing | None = None,
+) -> LoopMetrics:
+    """Metrics of the pilot–aircraft loop with the given weights.
+
+    Parameters
+    ----------
+    aircraft : Aircraft
+    axis : {'pitch', 'roll'}
+    task : {'disturbance', 'maneuver'}
+    weights : PilotWeights
+    pilot : PilotModel, optional
+        Defaults to ``aircraft.pilot``.
+    cueing : MotionCueing, optional
+        None is real flight (no cueing, no simulation delay).
+    """
+    require_axis(axis)
+    require_task(task)
+    w = _weights_array(weights)
+    settings = aircraft.task_settings(axis, task)
+    signal = _Loop(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
+    nyquist = _Loop(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
+    stable = bool(_stable(nyquist, w, aircraft.unstable_pole_count(axis)))
+    crossover, margin = _margins(_Loop(aircraft, axis, pilot, cueing, MARGIN_OMEGA_RAD_S), w,
+                                 task)
+    if stable:
+        var_e, var_u, var_du = _variances(signal, w, task, settings.signal.amplitudes_rad)
+        cost = float(var_e + settings.Q * var_u + settings.R * var_du)
+        std_e, std_u = math.degrees(math.sqrt(var_e)), math.sqrt(var_u)
+    else:
+        cost = std_e = std_u = math.inf
+    return LoopMetrics(crossover, margin, std_e, std_u, cost, stable)
+
+
+def pilot_response(
+    aircraft: Aircraft,
+    axis: str,
+    task: str,
+    weights: PilotWeights,
+    omega_rad_s: np.ndarray,
+    *,
+    pilot: PilotModel | None = None,
+    cueing: MotionCueing | None = None,
+) -> np.ndarray:
+    """Complex pilot describing function H_p(jω) = U/E (Eq. 5 or 6; Fig. 10).
+
+    E is the attitude error the pilot sees; with ``cueing`` the canals feel
+    (jω)²·A(jω)·(delayed attitude).
+    """
+    require_axis(axis)
+    require_task(task)
+    loop = _Loop(aircraft, axis, pilot, cueing, np.atleast_1d(omega_rad_s))
+    return loop.pilot(_weights_array(weights), task)

@@ -1,0 +1,104 @@
+"""Loop metrics of the pilot–aircraft loop against Table 1 and independent calculations."""
+
+import control
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from pilot.aircraft import load_aircraft
+from pilot.loop import evaluate_loop, pilot_response
+from pilot.paper_table import paper_table1
+from pilot.pilot_model import PilotParameterError, PilotWeights
+
+REAL_FLIGHT = [row for row in paper_table1() if row.feedback in ("visual", "visual-motion")]
+
+
+@pytest.fixture(scope="module")
+def flyer():
+    return load_aircraft()
+
+
+@pytest.mark.parametrize("row", REAL_FLIGHT, ids=lambda r: f"{r.axis}-{r.task}-{r.feedback}")
+def test_forward_check_reproduces_table1_margins(flyer, row):
+    metrics = evaluate_loop(flyer, row.axis, row.task, row.weights)
+    assert_allclose(metrics.crossover_rad_s, row.crossover_rad_s, rtol=0.15)
+    assert abs(metrics.phase_margin_deg - row.phase_margin_deg) < 15.0
+
+
+def _pade_closed_loop_max_real_pole(flyer, axis, weights, order=6):
+    """Independent check: closed-loop poles with Padé delay, built with python-control."""
+    p = flyer.pilot
+    s = control.tf("s")
+    delay = control.tf(*control.pade(p.delay_s, order))
+    vis = weights.W_C_att * p.visual_attitude + weights.W_C_rate * s * p.visual_rate
+    scc = weights.W_SCC * s**2 * p.semicircular_canals
+    pilot = (vis + scc) * delay * p.neuromotor_filter
+    closed = control.feedback(pilot * flyer.transfer_function(axis), 1)
+    return float(np.max(closed.poles().real))
+
+
+@pytest.mark.parametrize("row", REAL_FLIGHT, ids=lambda r: f"{r.axis}-{r.task}-{r.feedback}")
+def test_nyquist_stability_agrees_with_pade_poles(flyer, row):
+    metrics = evaluate_loop(flyer, row.axis, row.task, row.weights)
+    max_real = _pade_closed_loop_max_real_pole(flyer, row.axis, row.weights)
+    assert abs(max_real) > 1e-3  # not marginal, so the two methods must agree
+    assert metrics.closed_loop_stable == (max_real < 0.0)
+
+
+def test_table1_pitch_maneuver_visual_row_is_unstable(flyer):
+    # Finding: W_C_att = 0.1 leaves |L(0)| < 1 with one unstable aircraft pole,
+    # so the Nyquist plot cannot encircle −1: the published row is unstable.
+    metrics = evaluate_loop(flyer, "pitch", "maneuver", PilotWeights(0.1, 0.273, 0.0))
+    assert not metrics.closed_loop_stable
+    assert metrics.to_dict()["cost"] is None
+
+
+def test_disturbance_pilot_response_is_eq6(flyer):
+    omega = np.array([0.5, 2.0, 7.0])
+    w = PilotWeights(1.0, 0.2, 0.5)
+    s = 1j * omega
+    p = flyer.pilot
+    expected = (w.W_C_att + w.W_C_rate * s + w.W_SCC * s**2 * p.semicircular_canals(s)) * (
+        np.exp(-s * p.delay_s) * p.neuromotor_filter(s)
+    )
+    assert_allclose(pilot_response(flyer, "pitch", "disturbance", w, omega), expected, rtol=1e-12)
+
+
+def test_maneuver_pilot_response_is_eq5(flyer):
+    omega = np.array([0.5, 2.0, 7.0])
+    w = PilotWeights(1.0, 0.2, 0.5)
+    s = 1j * omega
+    p = flyer.pilot
+    hi = np.exp(-s * p.delay_s) * p.neuromotor_filter(s)
+    hc = flyer.transfer_function("roll")(s)
+    expected = (w.W_C_att + w.W_C_rate * s) * hi / (
+        1 + w.W_SCC * p.semicircular_canals(s) * s**2 * hi * hc
+    )
+    assert_allclose(pilot_response(flyer, "roll", "maneuver", w, omega), expected, rtol=1e-12)
+
+
+class _PureDelay:
+    """Cueing with perfect motion and only a simulation delay."""
+
+    def __init__(self, delay_s):
+        self.simulation_delay_s = delay_s
+
+    def attitude_response(self, axis, omega_rad_s):
+        return np.ones(len(omega_rad_s), dtype=complex)
+
+
+def test_simulation_delay_lowers_phase_margin_by_omega_tau(flyer):
+    w = PilotWeights(1.832, 0.0, 0.752)
+    real = evaluate_loop(flyer, "roll", "disturbance", w)
+    sim = evaluate_loop(flyer, "roll", "disturbance", w, cueing=_PureDelay(0.07))
+    # A pure delay leaves |L| alone: same crossover, phase lower by ω_c·τ.
+    assert_allclose(sim.crossover_rad_s, real.crossover_rad_s, rtol=1e-6)
+    assert_allclose(real.phase_margin_deg - sim.phase_margin_deg,
+                    np.degrees(real.crossover_rad_s * 0.07), rtol=1e-3)
+
+
+@pytest.mark.parametrize(("axis", "task", "match"), [
+    ("yaw", "disturbance", "axis"), ("pitch", "landing", "task")])
+def test_unknown_axis_or_task_is_named(flyer, axis, task, match):
+    with pytest.raises(PilotParameterError, match=match):
+        evaluate_loop(flyer, axis, task, PilotWeights(1.0, 0.0, 0.0))
