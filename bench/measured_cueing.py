@@ -1,0 +1,108 @@
+"""The motion system as measured on the bench, back in the pilot loop (paper Fig. 1 feedback).
+
+The pilot-loop analysis of the washout (paper Figs 5, 6) assumes a perfect
+motion system of gain one. Fig. 1 closes the design with a feedback step: the
+motion system's dynamics, once known, go back into that analysis. Here they are
+measured: the OMCT run through the whole chain on the MuJoCo bench (washout,
+inverse kinematics, servo actuators, platform) gives the chain's response
+H_chain(jω_k), and the same test on the washout alone gives H_filter(jω_k).
+Their ratio M(jω_k) = H_chain / H_filter is the motion system's own response.
+
+:class:`MeasuredCueing` wraps the washout's cueing model A(jω) (a
+:class:`pilot.loop.MotionCueing`) as A(jω)·M(jω), with M interpolated between
+the measured frequencies (log-magnitude and unwrapped phase, linear in log ω).
+Outside the measured band: below it M is held at its lowest-frequency value
+(the platform follows slow commands); above it the magnitude is held and the
+phase lag grows in proportion to ω, as a pure time delay would, so the
+extrapolation never makes the motion system look better than measured.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pilot.loop import MotionCueing
+from pilot.validation import InputError, require_array
+
+__all__ = ["MeasuredCueing", "MeasuredCueingError"]
+
+
+class MeasuredCueingError(InputError):
+    """Measured responses that cannot be used (shape, non-finite, zero, unsorted)."""
+
+
+@dataclass(frozen=True, eq=False)
+class MeasuredCueing:
+    """A cueing model times the motion system's measured frequency response.
+
+    Parameters
+    ----------
+    base : MotionCueing
+        The washout's cueing model (perfect motion system), with its simulation delay.
+    omega_rad_s : array (K,)
+        Measured frequencies [rad/s], ascending.
+    motion_system : mapping axis → complex array (K,)
+        M(jω_k) = H_chain / H_filter per axis (``"pitch"``, ``"roll"``); an axis
+        not given is taken as perfect (M = 1).
+    """
+
+    base: MotionCueing
+    omega_rad_s: np.ndarray
+    motion_system: Mapping[str, np.ndarray]
+    simulation_delay_s: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        omega = require_array("omega_rad_s", self.omega_rad_s, (None,), MeasuredCueingError)
+        if omega.size == 0 or np.any(omega <= 0.0) or np.any(np.diff(omega) <= 0.0):
+            raise MeasuredCueingError("omega_rad_s must be positive and strictly ascending")
+        responses = {}
+        for axis, values in self.motion_system.items():
+            values = np.asarray(values, dtype=complex)
+            if values.shape != omega.shape or not np.all(np.isfinite(values)):
+                raise MeasuredCueingError(
+                    f"motion_system[{axis!r}] must be {omega.size} finite complex values"
+                )
+            if np.any(np.abs(values) == 0.0):
+                raise MeasuredCueingError(f"motion_system[{axis!r}] must not be zero")
+            responses[axis] = values
+        object.__setattr__(self, "omega_rad_s", omega)
+        object.__setattr__(self, "motion_system", responses)
+        object.__setattr__(self, "simulation_delay_s", float(self.base.simulation_delay_s))
+
+    @classmethod
+    def from_omct(
+        cls,
+        base: MotionCueing,
+        omega_rad_s: np.ndarray,
+        chain: Mapping[str, np.ndarray],
+        filter_alone: Mapping[str, np.ndarray],
+    ) -> MeasuredCueing:
+        """Build it from the whole-chain and the filter-alone OMCT responses per axis."""
+        ratio = {
+            axis: np.asarray(chain[axis], complex) / np.asarray(filter_alone[axis], complex)
+            for axis in chain
+        }
+        return cls(base, np.asarray(omega_rad_s, float), ratio)
+
+    def motion_system_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
+        """M(jω) of ``axis``, interpolated and extrapolated as described in the module."""
+        omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+        if axis not in self.motion_system:
+            return np.ones(omega.shape, dtype=complex)
+        measured = self.motion_system[axis]
+        log_w = np.log(self.omega_rad_s)
+        log_mag = np.interp(np.log(np.maximum(omega, 1e-12)), log_w, np.log(np.abs(measured)))
+        phase_nodes = np.unwrap(np.angle(measured))
+        phase = np.interp(np.log(np.maximum(omega, 1e-12)), log_w, phase_nodes)
+        top = self.omega_rad_s[-1]
+        above = omega > top
+        phase[above] = phase_nodes[-1] * omega[above] / top
+        return np.exp(log_mag + 1j * phase)
+
+    def attitude_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
+        """A(jω)·M(jω): simulator attitude / aircraft attitude as the canals feel it."""
+        base = np.asarray(self.base.attitude_response(axis, omega_rad_s), dtype=complex)
+        return base * self.motion_system_response(axis, omega_rad_s).reshape(base.shape)
