@@ -1,3 +1,28 @@
 """Stages 2 and 3: the classical washout, its tuning, trajectories and the envelope."""
 
-__all__: list[str] = []
+from washout.classical_washout import ClassicalWashout, WashoutInputError
+from washout.omct import OMCT_FREQUENCIES_RAD_S, OMCT_TESTS, fundamental, omct_signals, run_omct
+from washout.simulator_trajectory import SimulatorTrajectory, TrajectoryError, read_trajectory_csv
+from washout.washout_parameters import (
+    WashoutParameterError,
+    WashoutParameters,
+    load_washout_parameters,
+    save_washout_parameters,
+)
+
+__all__ = [
+    "OMCT_FREQUENCIES_RAD_S",
+    "OMCT_TESTS",
+    "ClassicalWashout",
+    "SimulatorTrajectory",
+    "TrajectoryError",
+    "WashoutInputError",
+    "WashoutParameterError",
+    "WashoutParameters",
+    "fundamental",
+    "load_washout_parameters",
+    "omct_signals",
+    "read_trajectory_csv",
+    "run_omct",
+    "save_washout_parameters",
+]

@@ -1,0 +1,201 @@
+import control
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from washout.classical_washout import (
+    ClassicalWashout,
+    WashoutInputError,
+    discrete_coefficients,
+    rotational_transfer_functions,
+    tilt_transfer_function,
+    translational_transfer_functions,
+)
+from washout.omct import OMCT_FREQUENCIES_RAD_S
+from washout.simulator_trajectory import GRAVITY_M_S2
+from washout.washout_parameters import load_washout_parameters
+
+CW2 = load_washout_parameters()
+REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
+W = np.asarray(OMCT_FREQUENCIES_RAD_S)
+
+
+def _hp2(w, wn, zeta):
+    s = 1j * w
+    return s**2 / (s**2 + 2 * zeta * wn * s + wn**2)
+
+
+def _continuous_blocks(params):
+    """(name, prewarp-independent closed-form responses per output) of the eight blocks."""
+    s = 1j * W
+    blocks = []
+    for ch in params.translational:
+        hp = _hp2(W, ch.omega_hp_rad_s, ch.zeta_hp)
+        if ch.omega_b_rad_s > 0:
+            hp = hp * s / (s + ch.omega_b_rad_s)
+        blocks.append([hp / s**2, hp / s, hp])
+    for ch in params.rotational:
+        hp = _hp2(W, ch.omega_hp_rad_s, ch.zeta_hp)
+        blocks.append([hp / s, hp])
+    lp = params.tilt.omega_lp_rad_s**2 / (s**2 + 2 * params.tilt.zeta_lp
+                                          * params.tilt.omega_lp_rad_s * s
+                                          + params.tilt.omega_lp_rad_s**2)
+    return [*blocks, [lp], [lp]]
+
+
+def test_transfer_functions_match_closed_form():
+    expected = _continuous_blocks(CW2)
+    built = (
+        [translational_transfer_functions(ch) for ch in CW2.translational]
+        + [rotational_transfer_functions(ch) for ch in CW2.rotational]
+        + [[tilt_transfer_function(CW2.tilt)]] * 2
+    )
+    for tfs, responses in zip(built, expected, strict=True):
+        for tf, response in zip(tfs, responses, strict=True):
+            np.testing.assert_allclose(tf(1j * W), response, rtol=1e-9)
+    # Corner check by hand: ζ = 1 high-pass at its natural frequency has |H| = 1/2, +90°.
+    h = _hp2(np.array([0.8]), 0.8, 1.0)[0]
+    assert abs(h) == pytest.approx(0.5) and np.angle(h, deg=True) == pytest.approx(90.0)
+
+
+@pytest.mark.parametrize("rate_hz", [100.0, 200.0, 500.0])
+def test_discrete_response_matches_continuous(rate_hz):
+    dt = 1.0 / rate_hz
+    co = discrete_coefficients(CW2, dt)
+    z = np.exp(1j * W * dt)
+    for i, responses in enumerate(_continuous_blocks(CW2)):
+        for row, expected in enumerate(responses):
+            a, b, c, d = co["A"][i], co["B"][i], co["C"][i, row], co["D"][i, row]
+            got = np.array([c @ np.linalg.solve(zk * np.eye(3) - a, b) + d for zk in z])
+            np.testing.assert_allclose(np.abs(got), np.abs(expected), rtol=0.01)
+            phase_error = np.degrees(np.angle(got / expected))
+            assert np.max(np.abs(phase_error)) < 1.0, (i, row, phase_error)
+
+
+def _flight(n, seed=0, dt=0.01):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * dt
+    f = REST + np.column_stack([np.sin(0.7 * t + k) * a for k, a in enumerate((1.5, 1.0, 2.0))])
+    w = 0.2 * np.column_stack([np.sin((0.9 + 0.4 * k) * t) for k in range(3)])
+    return f + 0.1 * rng.standard_normal((n, 3)), w + 0.01 * rng.standard_normal((n, 3))
+
+
+def test_streaming_identical_to_batch():
+    f, w = _flight(600)
+    washout = ClassicalWashout(CW2, 0.01)
+    batch = washout.run(f, w)
+    washout.reset()
+    streamed = [washout.step(fk, wk) for fk, wk in zip(f, w, strict=True)]
+    for k, name in enumerate(("pose", "velocity", "acceleration")):
+        np.testing.assert_array_equal(np.array([s[k] for s in streamed]), getattr(batch, name))
+    washout.reset()
+    half = np.vstack([washout.run(f[:250], w[:250]).pose, washout.run(f[250:], w[250:]).pose])
+    np.testing.assert_array_equal(half, batch.pose)
+
+
+def test_rest_gives_neutral():
+    washout = ClassicalWashout(CW2, 0.01)
+    traj = washout.run(np.tile(REST, (500, 1)), np.zeros((500, 3)))
+    assert np.all(traj.pose == 0) and np.all(traj.acceleration == 0)
+
+
+def test_sustained_surge_is_tilt_coordinated():
+    """f_x = 1 m/s² held: tilt → arcsin(kf·f_x/g), surge washes out, cue = kf·f_x."""
+    n = 12000
+    f = np.tile(REST + np.array([1.0, 0.0, 0.0]), (n, 1))
+    traj = ClassicalWashout(CW2, 0.01).run(f, np.zeros((n, 3)))
+    k = CW2.surge.gain
+    assert traj.pose[-1, 4] == pytest.approx(np.arcsin(k / GRAVITY_M_S2), rel=1e-6)
+    assert np.max(np.abs(traj.velocity[:, 4])) <= CW2.tilt.tilt_rate_limit_rad_s * (1 + 1e-9)
+    # Residual x offset: the HP sees k(cos θ − 1)·f_x... → millimetres (no 1st-order stage).
+    assert abs(traj.pose[-1, 0]) < 5e-3
+    cue = traj.intended_specific_force_body()[-1]
+    np.testing.assert_allclose(cue[0], k * 1.0, rtol=1e-3)  # g·sin θ = kf·f_x
+    np.testing.assert_allclose(cue[2], -GRAVITY_M_S2 * np.cos(traj.pose[-1, 4]), rtol=1e-9)
+
+
+def test_heave_step_washes_out():
+    n = 20000
+    f = np.tile(REST + np.array([0.0, 0.0, -2.0]), (n, 1))
+    traj = ClassicalWashout(CW2, 0.01).run(f, np.zeros((n, 3)))
+    assert abs(traj.pose[-1, 2]) < 1e-4 and np.max(np.abs(traj.pose[:, 2])) > 0.1
+    # Onset cue: the platform accelerates upward (−z) with kf·Δf at the first sample.
+    assert traj.acceleration[0, 2] == pytest.approx(CW2.heave.gain * -2.0, rel=0.02)
+
+
+def test_tilt_rate_limiter_does_not_wind_up():
+    """A long saturating surge pulse: the tilt turns round as soon as the
+    low-pass command falls below it (compared with an independent limiter)."""
+    dt, n = 0.01, 3000
+    f = np.tile(REST, (n, 1))
+    f[:400, 0] = 4.0
+    traj = ClassicalWashout(CW2, dt).run(f, np.zeros((n, 3)))
+    lp = tilt_transfer_function(CW2.tilt)
+    discrete = control.sample_system(lp, dt, method="tustin",
+                                     prewarp_frequency=CW2.tilt.omega_lp_rad_s)
+    cmd = control.forced_response(discrete, U=CW2.surge.gain * f[:, 0] / GRAVITY_M_S2).outputs
+    cmd = np.arcsin(np.clip(cmd, -np.sin(CW2.tilt.tilt_limit_rad), np.sin(CW2.tilt.tilt_limit_rad)))
+    tilt, step = np.zeros(n), CW2.tilt.tilt_rate_limit_rad_s * dt
+    prev = 0.0
+    for k in range(n):
+        prev = tilt[k] = prev + np.clip(cmd[k] - prev, -step, step)
+    np.testing.assert_allclose(traj.pose[:, 4], tilt, atol=1e-9)
+    peak = np.argmax(tilt)
+    assert cmd[peak + 1] < tilt[peak]  # turns round where the command crosses it
+
+
+def test_pitch_rate_channel_and_derivatives():
+    dt, n = 0.005, 4000
+    t = np.arange(n) * dt
+    w = np.zeros((n, 3))
+    w[:, 1] = 0.1 * np.sin(2.0 * t)
+    traj = ClassicalWashout(CW2, dt).run(np.tile(REST, (n, 1)), w)
+    # Rates are derivatives of the pose, accelerations the backward difference of rates.
+    np.testing.assert_allclose(np.gradient(traj.pose[:, 4], dt)[1:-1], traj.velocity[1:-1, 4],
+                               atol=2e-4)
+    np.testing.assert_allclose(traj.acceleration[1:, 4], np.diff(traj.velocity[:, 4]) / dt)
+    np.testing.assert_allclose(np.gradient(traj.velocity[:, 0], dt)[1:-1],
+                               traj.acceleration[1:-1, 0], atol=2e-4)
+    # No f_x: pitch is the high-passed rate only (steady-state amplitude kω·|HP/s|).
+    amplitude = 0.6 * 0.1 * abs(_hp2(np.array([2.0]), 0.8, 1.0)[0]) / 2.0
+    assert np.max(np.abs(traj.pose[n // 2:, 4])) == pytest.approx(amplitude, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("f", "w", "message"),
+    [
+        (np.zeros((5, 2)), np.zeros((5, 3)), r"specific_force_body must have shape \(N, 3\)"),
+        (np.zeros((5, 3)), np.zeros((4, 3)), "same number of samples"),
+        (np.zeros(3), np.zeros((1, 3)), r"specific_force_body must have shape"),
+        ([["a", 1, 2]], np.zeros((1, 3)), "specific_force_body must be numeric"),
+    ],
+)
+def test_bad_shapes_rejected(f, w, message):
+    with pytest.raises(WashoutInputError, match=message):
+        ClassicalWashout(CW2, 0.01).run(f, w)
+
+
+@given(
+    st.integers(0, 19), st.integers(0, 2), st.booleans(),
+    st.sampled_from([np.nan, np.inf, -np.inf]),
+)
+def test_non_finite_input_named(row, col, in_force, bad):
+    f, w = np.tile(REST, (20, 1)), np.zeros((20, 3))
+    (f if in_force else w)[row, col] = bad
+    name = "specific_force_body" if in_force else "angular_rate_body"
+    washout = ClassicalWashout(CW2, 0.01)
+    with pytest.raises(WashoutInputError, match=f"{name} must be finite.*sample {row}"):
+        washout.run(f, w)
+
+
+def test_step_rejects_bad_sample_and_overflow():
+    washout = ClassicalWashout(CW2, 0.01)
+    with pytest.raises(WashoutInputError, match=r"specific_force must have shape \(3,\)"):
+        washout.step(np.zeros(4), np.zeros(3))
+    with pytest.raises(WashoutInputError, match="angular_rate_body must be finite"):
+        washout.step(REST, [0.0, np.nan, 0.0])
+    with pytest.raises(WashoutInputError, match="output not finite"):
+        washout.run(np.tile(REST, (3, 1)), np.full((3, 3), 1e308))
+    with pytest.raises(WashoutInputError, match="dt_s must be > 0"):
+        ClassicalWashout(CW2, 0.0)

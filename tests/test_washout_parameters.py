@@ -1,0 +1,78 @@
+import dataclasses
+import json
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from pilot.parameter_files import ParameterFileError, parameters_to_mapping
+from washout.washout_parameters import (
+    CW2_PATH,
+    RotationalChannel,
+    TiltCoordination,
+    TranslationalChannel,
+    WashoutParameterError,
+    load_washout_parameters,
+    save_washout_parameters,
+)
+
+
+def test_cw2_is_the_simona_set():
+    p = load_washout_parameters()
+    # REFERENCE: translational 0.8/1.0/1.0 rad/s, heave 1st-order 0.2; rotational 1.0/0.8/1.0;
+    # tilt 2.0 rad/s, 3 deg/s; kf 0.6/0.6/0.5, kw 0.6; all zeta = 1.
+    assert [c.omega_hp_rad_s for c in p.translational] == [0.8, 1.0, 1.0]
+    assert [c.omega_b_rad_s for c in p.translational] == [0.0, 0.0, 0.2]
+    assert [c.omega_hp_rad_s for c in p.rotational] == [1.0, 0.8, 1.0]
+    assert [c.gain for c in p.translational] == [0.6, 0.6, 0.5]
+    assert p.tilt.omega_lp_rad_s == 2.0
+    assert p.tilt.tilt_rate_limit_rad_s == pytest.approx(3.0 * 3.141592653589793 / 180)
+
+
+@pytest.mark.parametrize("suffix", [".json", ".toml"])
+def test_round_trip(tmp_path, suffix):
+    p = load_washout_parameters()
+    save_washout_parameters(p, tmp_path / f"w{suffix}")
+    assert load_washout_parameters(tmp_path / f"w{suffix}") == p
+
+
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        (lambda: RotationalChannel(0.6, -1.0, 1.0), r"omega_hp_rad_s must be in \(0, 1000\]"),
+        (lambda: RotationalChannel(0.6, 1.0, 0.0), r"zeta_hp must be in \(0, 10\]"),
+        (lambda: TranslationalChannel(0.6, 5.0, 1.0, 1.0, -0.1), "omega_b_rad_s must be in"),
+        (lambda: TranslationalChannel(0.6, 0.0, 1.0, 1.0, 0.0), "specific_force_limit_m_s2"),
+        (lambda: TiltCoordination(2.0, 1.0, 0.0, 0.3), "tilt_rate_limit_rad_s must be > 0"),
+        (lambda: TiltCoordination(2.0, -1.0, 0.05, 0.3), "zeta_lp must be in"),
+        (lambda: TiltCoordination(2.0, 1.0, 0.05, 2.0), "tilt_limit_rad must be in"),
+    ],
+)
+def test_non_physical_values_named(build, message):
+    with pytest.raises(WashoutParameterError, match=message):
+        build()
+
+
+def test_bad_file_names_file_and_key(tmp_path):
+    data = json.loads(CW2_PATH.read_text())
+    data["pitch"]["zeta_hp"] = -1
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ParameterFileError, match=r"bad.json: pitch.zeta_hp must be in"):
+        load_washout_parameters(path)
+
+
+@given(st.floats(allow_nan=True, allow_infinity=True), st.floats(allow_nan=True))
+def test_rotational_validator_property(omega, zeta):
+    valid = 0 < omega <= 1000 and 0 < zeta <= 10
+    if valid:
+        channel = RotationalChannel(0.6, omega, zeta)
+        assert parameters_to_mapping(channel)["omega_hp_rad_s"] == omega
+    else:
+        with pytest.raises(WashoutParameterError):
+            RotationalChannel(0.6, omega, zeta)
+
+
+def test_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        load_washout_parameters().pitch.gain = 1.0  # type: ignore[misc]

@@ -1,0 +1,321 @@
+"""The six-degree-of-freedom classical washout filter, batch and streaming.
+
+Structure (Reid & Nahon 1985, UTIAS report 307; the paper's Figs 5 and 6):
+
+- **Translational**, per inertial axis: the specific-force deviation from rest
+  is scaled by kf and limited; the scaled specific force is rotated into
+  inertial axes with the *platform* attitude and gravity is added back,
+  a = R(β_s)·f_s + g (g_NED = (0, 0, 9.80665) m/s²), so the acceleration
+  already produced by tilting (g sin θ) is not commanded twice; then a
+  2nd-order high-pass s²/(s² + 2ζωs + ω²), a 1st-order high-pass s/(s + ω_b)
+  and double integration give position, velocity and acceleration.
+- **Rotational**: body rates scaled by kω are turned into Euler-angle rates
+  with the platform attitude (3-2-1 kinematics), high-passed by
+  s²/(s² + 2ζωs + ω²) and integrated into angles.
+- **Tilt coordination**: the scaled f_x/g and −f_y/g are low-passed by
+  ω²/(s² + 2ζωs + ω²), turned into pitch and roll by arcsin (limited to the
+  tilt limit) and rate limited. The limiter acts on the output only, so it
+  cannot wind up: when the command turns round, the tilt follows at once.
+
+Each linear block is built with python-control and discretised with the
+bilinear (Tustin) transform pre-warped at its natural frequency
+(``control.sample_system``). Angular accelerations are the backward difference
+of the Euler-angle rates (a high-pass of a rate input has no proper
+acceleration transfer function); the translational acceleration is the
+filter's exact output.
+
+One numba kernel processes a block of samples; :meth:`ClassicalWashout.run`
+passes the whole flight and :meth:`ClassicalWashout.step` one sample, so batch
+and streaming give identical results by construction.
+"""
+
+from __future__ import annotations
+
+import control
+import numba
+import numpy as np
+
+from pilot.validation import InputError, require_positive
+from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory
+from washout.washout_parameters import WashoutParameters
+
+__all__ = [
+    "ClassicalWashout",
+    "WashoutInputError",
+    "rotational_transfer_functions",
+    "tilt_transfer_function",
+    "translational_transfer_functions",
+]
+
+_TRANSLATIONAL, _ROTATIONAL, _TILT = range(3), range(3, 6), range(6, 8)
+_N_CHANNELS, _N_STATES = 8, 3
+
+
+class WashoutInputError(InputError):
+    """Input signals of the washout that are not finite or have the wrong shape."""
+
+
+def translational_transfer_functions(channel) -> list[control.TransferFunction]:
+    """Position, velocity and acceleration per unit inertial input acceleration.
+
+    Parameters
+    ----------
+    channel : TranslationalChannel
+
+    Returns
+    -------
+    list of control.TransferFunction
+        [x/a, v/a, a_out/a]: the high-pass chain divided by s², s and 1.
+    """
+    s = control.tf("s")
+    w, z = channel.omega_hp_rad_s, channel.zeta_hp
+    high_pass = s**2 / (s**2 + 2 * z * w * s + w**2)
+    if channel.omega_b_rad_s > 0.0:
+        high_pass = high_pass * s / (s + channel.omega_b_rad_s)
+    return [control.minreal(high_pass / s**k, verbose=False) for k in (2, 1, 0)]
+
+
+def rotational_transfer_functions(channel) -> list[control.TransferFunction]:
+    """Euler angle and Euler rate per unit (scaled) Euler-rate input."""
+    s = control.tf("s")
+    w, z = channel.omega_hp_rad_s, channel.zeta_hp
+    high_pass = s**2 / (s**2 + 2 * z * w * s + w**2)
+    return [control.minreal(high_pass / s, verbose=False), high_pass]
+
+
+def tilt_transfer_function(tilt) -> control.TransferFunction:
+    """Tilt-coordination low-pass ω²/(s² + 2ζωs + ω²) (linear part, before arcsin)."""
+    s = control.tf("s")
+    w, z = tilt.omega_lp_rad_s, tilt.zeta_lp
+    return w**2 / (s**2 + 2 * z * w * s + w**2)
+
+
+def _discrete_channel(transfer_functions, prewarp_rad_s: float, dt_s: float):
+    """Discretise one single-input block with several outputs (shared states).
+
+    The first transfer function is realised in state space (A, B, C, D); the
+    other outputs are its successive time derivatives, C·A^k and C·A^(k-1)·B,
+    which are exact because every derivative taken is still proper.
+    """
+    base = control.ss(transfer_functions[0])
+    a, b = np.asarray(base.A), np.asarray(base.B)
+    rows, feed = [np.asarray(base.C)], [np.asarray(base.D)]
+    for _ in transfer_functions[1:]:
+        feed.append(rows[-1] @ b + 0.0)
+        rows.append(rows[-1] @ a)
+    mimo = control.ss(a, b, np.vstack(rows), np.vstack(feed))
+    discrete = control.sample_system(mimo, dt_s, method="tustin", prewarp_frequency=prewarp_rad_s)
+    return (np.asarray(discrete.A), np.asarray(discrete.B)[:, 0],
+            np.asarray(discrete.C), np.asarray(discrete.D)[:, 0])
+
+
+def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, np.ndarray]:
+    """Padded state-space arrays of the eight linear blocks, for the kernel.
+
+    Blocks 0–2: translational x, y, z (outputs position, velocity, acceleration);
+    3–5: rotational φ, θ, ψ (angle, rate); 6–7: tilt pitch, roll (low-pass output).
+    """
+    blocks = [
+        (translational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.translational
+    ] + [
+        (rotational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.rotational
+    ] + [([tilt_transfer_function(params.tilt)], params.tilt.omega_lp_rad_s)] * 2
+    a = np.zeros((_N_CHANNELS, _N_STATES, _N_STATES))
+    b = np.zeros((_N_CHANNELS, _N_STATES))
+    c = np.zeros((_N_CHANNELS, 3, _N_STATES))
+    d = np.zeros((_N_CHANNELS, 3))
+    for i, (tfs, prewarp) in enumerate(blocks):
+        ad, bd, cd, dd = _discrete_channel(tfs, prewarp, dt_s)
+        n, m = ad.shape[0], cd.shape[0]
+        a[i, :n, :n], b[i, :n], c[i, :m, :n], d[i, :m] = ad, bd, cd, dd
+    return {"A": a, "B": b, "C": c, "D": d}
+
+
+@numba.njit(cache=True)
+def _clip(value, limit):
+    return min(max(value, -limit), limit)
+
+
+@numba.njit(cache=True)
+def _block(i, u, a, b, c, d, x, y):
+    """Advance block i by one sample: y = C x + D u, then x = A x + B u."""
+    for row in range(3):
+        acc = d[i, row] * u
+        for col in range(3):
+            acc += c[i, row, col] * x[i, col]
+        y[row] = acc
+    x0, x1, x2 = x[i, 0], x[i, 1], x[i, 2]
+    for row in range(3):
+        x[i, row] = a[i, row, 0] * x0 + a[i, row, 1] * x1 + a[i, row, 2] * x2 + b[i, row] * u
+
+
+@numba.njit(cache=True)
+def _washout_kernel(f, w, a, b, c, d, p, x, m, pose, vel, acc):
+    """Run the classical washout over the samples of f, w (N, 3).
+
+    p: [kf(3), limit(3), kω(3), tilt rate limit·dt, sin(tilt limit), dt, g];
+    x (8, 3) block states; m: [φ, θ, ψ, tilt θ, tilt φ, φ̇, θ̇, ψ̇] of the last sample.
+    Returns -1, the index of the first non-finite input sample, or N + k when
+    sample k's output would not be finite.
+    """
+    n = f.shape[0]
+    for k in range(n):
+        for j in range(3):
+            if not (np.isfinite(f[k, j]) and np.isfinite(w[k, j])):
+                return k
+    g, dt = p[12], p[11]
+    y = np.empty(3)
+    for k in range(n):
+        cph, sph = np.cos(m[0]), np.sin(m[0])
+        cth, sth = np.cos(m[1]), np.sin(m[1])
+        cps, sps = np.cos(m[2]), np.sin(m[2])
+        fs0 = _clip(p[0] * f[k, 0], p[3])
+        fs1 = _clip(p[1] * f[k, 1], p[4])
+        fs2 = _clip(p[2] * (f[k, 2] + g), p[5]) - g
+        # a = R(β_s) f_s + g_NED, R body→NED for 3-2-1 Euler angles.
+        a_in = (
+            cth * cps * fs0 + (sph * sth * cps - cph * sps) * fs1
+            + (cph * sth * cps + sph * sps) * fs2,
+            cth * sps * fs0 + (sph * sth * sps + cph * cps) * fs1
+            + (cph * sth * sps - sph * cps) * fs2,
+            -sth * fs0 + sph * cth * fs1 + cph * cth * fs2 + g,
+        )
+        for i in range(3):
+            _block(i, a_in[i], a, b, c, d, x, y)
+            pose[k, i], vel[k, i], acc[k, i] = y[0], y[1], y[2]
+        # Tilt coordination: low-pass, arcsin with tilt limit, rate limit (no wind-up).
+        _block(6, fs0 / g, a, b, c, d, x, y)
+        tilt_theta = m[3] + _clip(np.arcsin(_clip(y[0], p[10])) - m[3], p[9])
+        _block(7, -fs1 / g, a, b, c, d, x, y)
+        tilt_phi = m[4] + _clip(np.arcsin(_clip(y[0], p[10])) - m[4], p[9])
+        # Rotational: body rates → Euler rates (platform attitude) → high-pass.
+        wp, wq, wr = p[6] * w[k, 0], p[7] * w[k, 1], p[8] * w[k, 2]
+        euler = (
+            wp + sth / cth * (wq * sph + wr * cph),
+            wq * cph - wr * sph,
+            (wq * sph + wr * cph) / cth,
+        )
+        tilt_angle = (tilt_phi, tilt_theta, 0.0)
+        tilt_rate = ((tilt_phi - m[4]) / dt, (tilt_theta - m[3]) / dt, 0.0)
+        for i in range(3):
+            _block(3 + i, euler[i], a, b, c, d, x, y)
+            angle = y[0] + tilt_angle[i]
+            rate = y[1] + tilt_rate[i]
+            pose[k, 3 + i], vel[k, 3 + i] = angle, rate
+            acc[k, 3 + i] = (rate - m[5 + i]) / dt
+            m[i], m[5 + i] = angle, rate
+        m[3], m[4] = tilt_theta, tilt_phi
+        for j in range(6):
+            if not (np.isfinite(pose[k, j]) and np.isfinite(vel[k, j])
+                    and np.isfinite(acc[k, j])):
+                return n + k
+    return -1
+
+
+class ClassicalWashout:
+    """The classical washout at a fixed sample time.
+
+    Parameters
+    ----------
+    params : WashoutParameters
+    dt_s : float
+        Sample time [s], > 0.
+
+    Notes
+    -----
+    Inputs are the specific force f [m/s²] and the angular rate ω [rad/s] at
+    the pilot station in aviation body axes (x forward, y right, z down); at
+    rest, level, f = (0, 0, −9.80665). Outputs are the platform pose in
+    :data:`washout.pose.POSE_DOFS` order (translation in inertial axes, Euler
+    angles 3-2-1) with its rates and accelerations. The state starts at rest
+    (all zero); :meth:`reset` returns there.
+    """
+
+    def __init__(self, params: WashoutParameters, dt_s: float) -> None:
+        self.params = params
+        self.dt_s = require_positive("dt_s", dt_s, error=WashoutInputError)
+        self._coefficients = discrete_coefficients(params, self.dt_s)
+        tilt = params.tilt
+        self._scalars = np.array(
+            [ch.gain for ch in params.translational]
+            + [ch.specific_force_limit_m_s2 for ch in params.translational]
+            + [ch.gain for ch in params.rotational]
+            + [tilt.tilt_rate_limit_rad_s * self.dt_s, np.sin(tilt.tilt_limit_rad), self.dt_s,
+               GRAVITY_M_S2]
+        )
+        self._f1, self._w1 = np.zeros((1, 3)), np.zeros((1, 3))
+        self._out1 = np.zeros((3, 1, 6))
+        self.reset()
+
+    def reset(self) -> None:
+        """Return every state to rest (platform at neutral, filters empty)."""
+        self._x = np.zeros((_N_CHANNELS, _N_STATES))
+        self._m = np.zeros(8)
+
+    def _call(self, f, w, pose, vel, acc) -> None:
+        co = self._coefficients
+        status = _washout_kernel(f, w, co["A"], co["B"], co["C"], co["D"], self._scalars,
+                                 self._x, self._m, pose, vel, acc)
+        if status < 0:
+            return
+        n = f.shape[0]
+        self.reset()
+        if status >= n:
+            raise WashoutInputError(
+                f"washout output not finite at sample {status - n}: input too large"
+            )
+        name = "specific_force_body" if not np.all(np.isfinite(f[status])) else "angular_rate_body"
+        raise WashoutInputError(f"{name} must be finite (non-finite value at sample {status})")
+
+    def run(self, specific_force_body, angular_rate_body, t0_s: float = 0.0) -> SimulatorTrajectory:
+        """Filter a whole flight, continuing from the current state.
+
+        Parameters
+        ----------
+        specific_force_body, angular_rate_body : array (N, 3)
+            f [m/s²] and ω [rad/s] at the pilot station, body axes.
+        t0_s : float
+            Time of the first sample [s].
+
+        Returns
+        -------
+        SimulatorTrajectory
+        """
+        f = _as_input("specific_force_body", specific_force_body)
+        w = _as_input("angular_rate_body", angular_rate_body)
+        if f.shape != w.shape:
+            raise WashoutInputError(
+                f"specific_force_body {f.shape} and angular_rate_body {w.shape} must have the "
+                "same number of samples"
+            )
+        n = f.shape[0]
+        pose, vel, acc = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
+        self._call(f, w, pose, vel, acc)
+        return SimulatorTrajectory(t0_s + self.dt_s * np.arange(n), pose, vel, acc)
+
+    def step(self, specific_force, angular_rate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Filter one sample; returns (pose, velocity, acceleration), each (6,).
+
+        Identical, sample by sample, to :meth:`run`.
+        """
+        f = np.asarray(specific_force, dtype=np.float64)
+        w = np.asarray(angular_rate, dtype=np.float64)
+        if f.shape != (3,):
+            raise WashoutInputError(f"specific_force must have shape (3,) (got {f.shape})")
+        if w.shape != (3,):
+            raise WashoutInputError(f"angular_rate must have shape (3,) (got {w.shape})")
+        self._f1[0], self._w1[0] = f, w
+        out = self._out1
+        self._call(self._f1, self._w1, out[0], out[1], out[2])
+        return out[0, 0].copy(), out[1, 0].copy(), out[2, 0].copy()
+
+
+def _as_input(name: str, values) -> np.ndarray:
+    """(N, 3) float64 C-contiguous array; non-finite values are left to the kernel."""
+    try:
+        array = np.ascontiguousarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise WashoutInputError(f"{name} must be numeric") from None
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise WashoutInputError(f"{name} must have shape (N, 3) (got {array.shape})")
+    return array
