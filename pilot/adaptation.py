@@ -35,6 +35,7 @@ FEEDBACK_CONDITIONS = ("visual", "visual-motion")
 WEIGHT_BOUND = 12.0
 _GRID = np.array([0.0, 0.05, 0.15, 0.3, 0.5, 0.8, 1.2, 1.8, 2.7, 4.0, 6.0, 9.0])
 _STARTS = 3
+_CHUNK = 64
 _UNSTABLE_COST = 1e6
 
 
@@ -109,13 +110,14 @@ def adapt_weights(
 
     grid = np.stack(np.meshgrid(*[_GRID] * int(free.sum()), indexing="ij"), -1)
     grid = grid.reshape(-1, int(free.sum()))
-    order = np.argsort(cost(full(grid)))
+    ranked = grid[np.argsort(cost(full(grid)))]
     starts = []
-    for index in order:
-        if _stable(nyquist, full(grid[index]), unstable_poles):
-            starts.append(grid[index])
-            if len(starts) == _STARTS:
-                break
+    for chunk in range(0, len(ranked), _CHUNK):
+        candidates = ranked[chunk:chunk + _CHUNK]
+        starts.extend(candidates[_stable(nyquist, full(candidates), unstable_poles)])
+        if len(starts) >= _STARTS:
+            starts = starts[:_STARTS]
+            break
     if not starts:
         raise PilotParameterError(
             f"no stabilising weights found for {axis}/{task}/{feedback} in [0, {WEIGHT_BOUND}]"
@@ -125,7 +127,7 @@ def adapt_weights(
     for start in starts:
         result = optimize.minimize(
             objective, start, method="Nelder-Mead", bounds=bounds,
-            options={"xatol": 1e-4, "fatol": 1e-12, "maxiter": 2000},
+            options={"xatol": 1e-3, "fatol": 1e-12, "maxiter": 1000},
         )
         if best is None or result.fun < best.fun:
             best = result

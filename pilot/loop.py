@@ -45,9 +45,9 @@ __all__ = [
 ]
 
 #: Frequency grid of the margins [rad/s].
-MARGIN_OMEGA_RAD_S = np.logspace(-2.0, 2.5, 3000)
+MARGIN_OMEGA_RAD_S = np.logspace(-2.0, 2.5, 1200)
 #: Frequency grid of the Nyquist count [rad/s] (0 and a dense log grid).
-NYQUIST_OMEGA_RAD_S = np.concatenate(([0.0], np.logspace(-3.0, 3.0, 3000)))
+NYQUIST_OMEGA_RAD_S = np.concatenate(([0.0], np.logspace(-3.0, 3.0, 1500)))
 
 
 @runtime_checkable
