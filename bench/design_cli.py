@@ -1,11 +1,44 @@
-"""Command-line commands of this stage (see ``bench.cli``)."""
+"""``cuebench design``: the integrated design of Fig. 1 in one command (see ``bench.cli``)."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 __all__ = ["register"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add this stage's commands to the ``cuebench`` parser."""
+    """Add the ``design`` command to the ``cuebench`` parser."""
+    parser = subparsers.add_parser(
+        "design",
+        help="run the whole integrated design (Fig. 1) and write the report",
+        description=(
+            "Run pilot adaptation, washout tuning, flight files, simulator trajectories, "
+            "the envelope, hexapod optimisation, MuJoCo verification and the fault campaign, "
+            "then the feedback step; write OUT/index.html, OUT/results.json and print a "
+            "Markdown summary. Stages are cached in OUT/.cache by the hash of their inputs."
+        ),
+    )
+    parser.add_argument(
+        "--config", type=Path, default=None,
+        help="design configuration (TOML or JSON; default: the shipped Wright Flyer design)",
+    )
+    parser.add_argument("-o", "--out", type=Path, default=Path("out/design"),
+                        help="output directory (default: out/design)")
+    parser.add_argument("--no-cache", action="store_true", help="recompute every stage")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    parser.set_defaults(handler=_design)
+
+
+def _design(args: argparse.Namespace) -> int:
+    from bench.design import run_design
+    from bench.design_config import load_design_config
+    from bench.report import markdown_summary
+
+    config = load_design_config(args.config)
+    results = run_design(
+        config, args.out, use_cache=not args.no_cache, progress=not args.quiet
+    )
+    print(markdown_summary(results), end="")
+    return 0 if all(stage["status"] != "failed" for stage in results["stages"]) else 1
