@@ -34,7 +34,7 @@ FEEDBACK_CONDITIONS = ("visual", "visual-motion")
 #: Upper bound of every weight.
 WEIGHT_BOUND = 12.0
 _GRID = np.array([0.0, 0.05, 0.15, 0.3, 0.5, 0.8, 1.2, 1.8, 2.7, 4.0, 6.0, 9.0])
-_STARTS = 3
+_STARTS = 2
 _CHUNK = 64
 _UNSTABLE_COST = 1e6
 

@@ -12,7 +12,7 @@ response (Fig. 6). Real flight is A = 1, D = 1. Then
 * maneuver task (e = i − y_d): H_p = H_i·H_vis / (1 + W_SCC·H_SCC·(jω)²·A·H_i·D·H_c)   (Eq. 5)
 
 and the open loop used for the margins is L = H_p·D·H_c. Delays are exact
-(e^(−jωτ)); margins come from ``control.stability_margins`` on an FRD. Both
+(e^(−jωτ)); margins are read off the exact response on a dense grid. Both
 tasks share the characteristic equation 1 + H_i·D·H_c·[H_vis + W_SCC·H_SCC·(jω)²·A]
 = 0, whose right-half-plane roots are counted with the Nyquist criterion (the
 aircraft's unstable poles are known; A is assumed stable).
@@ -31,7 +31,6 @@ import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-import control
 import numpy as np
 
 from pilot.aircraft import Aircraft, require_axis, require_task
@@ -45,9 +44,9 @@ __all__ = [
 ]
 
 #: Frequency grid of the margins [rad/s].
-MARGIN_OMEGA_RAD_S = np.logspace(-2.0, 2.5, 1200)
+MARGIN_OMEGA_RAD_S = np.logspace(-2.0, 2.5, 2000)
 #: Frequency grid of the Nyquist count [rad/s] (0 and a dense log grid).
-NYQUIST_OMEGA_RAD_S = np.concatenate(([0.0], np.logspace(-3.0, 3.0, 1500)))
+NYQUIST_OMEGA_RAD_S = np.concatenate(([0.0], np.logspace(-2.0, 2.5, 400)))
 
 
 @runtime_checkable
@@ -126,6 +125,7 @@ class _Loop:
         self.channels = np.stack([ch["att"], ch["rate"], ch["scc"] * self.felt], axis=-1)
         self.hi = ch["Hi"]
         self.plant = self.delay * self.hc  # displayed attitude per unit control
+        self._loop_channels = (self.hi * self.plant)[:, None] * self.channels
 
     def pilot(self, weights: np.ndarray, task: str) -> np.ndarray:
         """H_p(jω) for weights of shape (..., 3); result (..., n_omega)."""
@@ -139,7 +139,7 @@ class _Loop:
     def characteristic(self, weights: np.ndarray) -> np.ndarray:
         """1 + H_i·D·H_c·Σ W_i·channel_i (both tasks), shape (..., n_omega)."""
         w = np.asarray(weights, dtype=float)[..., None, :]
-        return 1.0 + self.hi * self.plant * np.sum(w * self.channels, axis=-1)
+        return 1.0 + np.sum(w * self._loop_channels, axis=-1)
 
 
 def _encirclements(values: np.ndarray) -> np.ndarray:
@@ -165,15 +165,24 @@ def _variances(loop: _Loop, weights: np.ndarray, task: str, amplitudes: np.ndarr
 
 
 def _margins(loop: _Loop, weights: np.ndarray, task: str) -> tuple[float, float]:
+    """Highest gain crossover of L on the grid and its phase margin [rad/s, deg].
+
+    The crossing is interpolated linearly in log|L| versus log ω between grid
+    points, and the phase (exact, delays included) at that frequency likewise.
+    The tests hold it against ``control.stability_margins`` on an FRD.
+    """
     open_loop = loop.pilot(weights, task) * loop.plant
-    _, pm, _, _, wgc, _ = control.stability_margins(
-        control.frd(open_loop, loop.omega), returnall=True
-    )
-    wgc, pm = np.atleast_1d(wgc), np.atleast_1d(pm)
-    if wgc.size == 0:
+    log_mag = np.log(np.abs(open_loop))
+    crossings = np.flatnonzero(np.sign(log_mag[:-1]) != np.sign(log_mag[1:]))
+    if crossings.size == 0:
         return math.nan, math.nan
-    i = int(np.argmax(wgc))
-    return float(wgc[i]), float(pm[i])
+    i = int(crossings[-1])
+    frac = log_mag[i] / (log_mag[i] - log_mag[i + 1])
+    log_omega = np.log(loop.omega[i : i + 2])
+    crossover = float(np.exp(log_omega[0] + frac * (log_omega[1] - log_omega[0])))
+    phase = np.unwrap(np.angle(open_loop[i : i + 2]))
+    margin = math.degrees(phase[0] + frac * (phase[1] - phase[0])) + 180.0
+    return crossover, float((margin + 180.0) % 360.0 - 180.0)
 
 
 def _weights_array(weights: PilotWeights) -> np.ndarray:

@@ -102,3 +102,15 @@ def test_simulation_delay_lowers_phase_margin_by_omega_tau(flyer):
 def test_unknown_axis_or_task_is_named(flyer, axis, task, match):
     with pytest.raises(PilotParameterError, match=match):
         evaluate_loop(flyer, axis, task, PilotWeights(1.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize("row", REAL_FLIGHT[:4], ids=lambda r: f"{r.axis}-{r.task}-{r.feedback}")
+def test_margins_agree_with_python_control(flyer, row):
+    omega = np.logspace(-2, 2.5, 4000)
+    response = pilot_response(flyer, row.axis, row.task, row.weights, omega)
+    open_loop = control.frd(response * flyer.frequency_response(row.axis, omega), omega)
+    _, pm, _, _, wgc, _ = control.stability_margins(open_loop, returnall=True)
+    i = int(np.argmax(wgc))
+    metrics = evaluate_loop(flyer, row.axis, row.task, row.weights)
+    assert_allclose(metrics.crossover_rad_s, wgc[i], rtol=1e-3)
+    assert_allclose(metrics.phase_margin_deg, pm[i], atol=0.1)
