@@ -21,8 +21,9 @@ Each stage runs through :class:`bench.stage_cache.StageCache`, keyed by its
 configuration slice and the digests of its upstream results, so a rerun with
 one setting changed recomputes only what depends on it. A stage whose library
 is missing is reported as "not available" (and so is everything downstream); a
-stage that raises is reported as "failed" with its error, and the report is
-still written.
+stage that raises is reported as "failed" with its error (``input_error`` true
+for an :class:`pilot.InputError`, such as a flight that departs), and the report
+is still written.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import sys
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -81,6 +81,14 @@ def _sections(*names: str) -> Callable[[DesignConfig], dict[str, Any]]:
     return inputs
 
 
+def _optional(module: str, name: str) -> Any:
+    """``module.name`` if that library is there, else None (an optional figure)."""
+    try:
+        return _needed(module, name)
+    except StageUnavailable:
+        return None
+
+
 def _figure(group: str, title: str, path: str, caption: str = "") -> dict[str, str]:
     return {"group": group, "title": title, "path": path, "caption": caption}
 
@@ -101,30 +109,273 @@ def _paper_row(config: DesignConfig, axis: str, task: str, feedback: str) -> dic
     return paper_row(axis, task, feedback).to_dict()
 
 
-def _conditions() -> list[tuple[str, str]]:
-    from pilot.aircraft import AXES, TASKS
+def _needed(module: str, name: str) -> Any:
+    """``module.name``, or :class:`StageUnavailable` if that library is not there."""
+    import importlib
 
-    return [(axis, task) for task in TASKS for axis in AXES]
+    try:
+        return getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError):
+        raise StageUnavailable(f"{module}.{name} is not available") from None
+
+
+def _pilot_plots(config: DesignConfig, rows: list, directory: Path,
+                 conditions: Mapping[str, Any] | None = None, suffix: str = "") -> list[dict]:
+    """Fig. 9 (aircraft Bode) and Fig. 10 (pilot-model Bode per task)."""
+    from pilot.aircraft import TASKS
+
+    plot_aircraft_bode = _optional("pilot.plots", "plot_aircraft_bode")
+    plot_pilot_bode = _optional("pilot.plots", "plot_pilot_bode")
+    figures: list[dict] = []
+    if plot_aircraft_bode is None or plot_pilot_bode is None:
+        return figures
+    if not suffix:
+        plot_aircraft_bode(config.aircraft, directory / "fig9_aircraft_bode.png")
+        figures.append(_figure("pilot", "Fig. 9", "fig9_aircraft_bode.png",
+                               f"Bode plot of the linear aircraft model ({config.aircraft.name})."))
+    for task in TASKS:
+        name = f"fig10_pilot_bode_{task}{suffix}.png"
+        plot_pilot_bode(config.aircraft, rows, directory / name, task=task,
+                        conditions=conditions or {})
+        where = "real flight and simulator" if conditions else "real flight"
+        figures.append(_figure("pilot", "Fig. 10", name,
+                               f"Pilot model, {task} task ({where})."))
+    return figures
 
 
 def _pilot_stage(context: _Context, directory: Path) -> dict[str, Any]:
-    """Stage 1: adapt the weights to the real aircraft (Table 1 real-flight rows)."""
-    from pilot.adaptation import FEEDBACK_CONDITIONS, adapt_weights
+    """Stage 1: adapt the weights to the real aircraft (Table 1 real-flight rows; Figs 9, 10)."""
+    from pilot.table import pilot_table
 
     config = context.config
-    conditions = [(a, t, f) for a, t in _conditions() for f in FEEDBACK_CONDITIONS]
-    bar = context.progress_bar("pilot adaptation", len(conditions))
-    rows = []
-    for axis, task, feedback in conditions:
-        adaptation = adapt_weights(config.aircraft, axis, task, feedback)
-        rows.append({**adaptation.to_dict(), "paper": _paper_row(config, axis, task, feedback)})
-        bar.advance(f"{axis} {task} {feedback}")
+    rows = pilot_table(config.aircraft, progress=context.progress)
     (directory / "adapted_weights.json").write_text(json.dumps(rows, indent=1), "utf-8")
-    return {"detail": f"{len(rows)} adaptations", "report": {"table1": rows}, "figures": []}
+    figures = _pilot_plots(config, rows, directory)
+    return {"detail": f"{len(rows)} adaptations", "report": {"table1": rows}, "figures": figures,
+            "rows": rows}
+
+
+def _washout_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 2: tune the washout in the pilot loop; OMCT of the filter alone."""
+    from washout.omct import plot_omct, run_omct
+    from washout.washout_parameters import save_washout_parameters
+
+    config = context.config
+    params = config.washout.initial
+    report: dict[str, Any] = {}
+    detail = f"initial set {params.name}"
+    if config.washout.tune:
+        try:
+            from washout.tuning import tune_design  # noqa: F401
+        except ImportError:
+            detail += " (tuning not available: initial set used)"
+    save_washout_parameters(params, directory / "washout.json")
+    bar = context.progress_bar("washout OMCT (filter alone)", 1)
+    omct = run_omct(params)
+    plot_omct(omct, directory / "omct_filter.png")
+    bar.advance(params.name)
+    report["omct_filter"] = omct
+    report["washout"] = {"parameters": parameters_to_mapping(params)}
+    figures = [_figure("omct", "OMCT, washout alone", "omct_filter.png", params.name)]
+    return {"detail": detail, "report": report, "figures": figures}
+
+
+def _flight_inputs(config: DesignConfig) -> dict[str, Any]:
+    """The aircraft, the flight settings and the maneuver file's content."""
+    from pilot.flight_generation import load_maneuvers
+
+    maneuvers = load_maneuvers(config.flights.maneuver_file or None)
+    return {**_sections("aircraft", "flights")(config),
+            "maneuver_set": parameters_to_mapping(maneuvers)}
+
+
+def _flights_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 3: fly JSBSim with the adapted pilot model (flight files)."""
+    import dataclasses
+    import tempfile
+
+    from pilot.flight_generation import ManeuverSet, generate_flights, load_maneuvers
+    from pilot.parameter_files import save_parameters
+
+    config = context.config
+    settings = config.flights
+    maneuver_set = load_maneuvers(settings.maneuver_file or None)
+    cut = tuple(
+        dataclasses.replace(m, duration_s=min(m.duration_s, settings.duration_s))
+        for m in maneuver_set.maneuvers
+    )
+    with tempfile.TemporaryDirectory() as scratch:
+        aircraft_file = Path(scratch) / "aircraft.toml"
+        save_parameters(config.aircraft, aircraft_file)
+        setup = dataclasses.replace(maneuver_set.setup, linear_aircraft=str(aircraft_file))
+        maneuver_file = Path(scratch) / "maneuvers.toml"
+        save_parameters(ManeuverSet(setup=setup, maneuvers=cut), maneuver_file)
+        files = generate_flights(
+            directory, settings.seed, maneuvers=list(settings.maneuvers) or None,
+            maneuver_file=maneuver_file, progress=context.progress,
+        )
+    flights = [
+        {"maneuver": path.stem, "file": path.name,
+         "duration_s": next(m.duration_s for m in cut if m.name == path.stem)}
+        for path in files
+    ]
+    return {
+        "detail": f"{len(files)} flights, {sum(f['duration_s'] for f in flights):g} s",
+        "flights": flights,
+        "report": {"flights": flights},
+    }
+
+
+def _trajectories_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 4: the flight files through the washout (simulator trajectories)."""
+    import numpy as np
+
+    from pilot.flight_file import read_flight_file
+    from washout.classical_washout import ClassicalWashout
+    from washout.washout_parameters import load_washout_parameters
+
+    flights = context.upstream["flights"]
+    params = load_washout_parameters(context.upstream["washout"].path("washout.json"))
+    bar = context.progress_bar("simulator trajectories", len(flights.data["flights"]))
+    rows = []
+    for flight in flights.data["flights"]:
+        record = read_flight_file(flights.path(flight["file"]))
+        washout = ClassicalWashout(params, 1.0 / record.sample_rate_hz)
+        trajectory = washout.run(record.specific_force_body, record.angular_rate_body,
+                                 t0_s=float(record.t_s[0]))
+        name = f"{flight['maneuver']}.csv"
+        trajectory.to_csv(directory / name)
+        peak = np.max(np.abs(trajectory.pose), axis=0)
+        rows.append({"maneuver": flight["maneuver"], "file": name,
+                     "samples": len(trajectory), "peak_pose": peak.tolist()})
+        bar.advance(flight["maneuver"])
+    return {"detail": f"{len(rows)} trajectories", "trajectories": rows}
+
+
+def _trajectories(result: StageResult) -> list:
+    from washout.simulator_trajectory import read_trajectory_csv
+
+    return [read_trajectory_csv(result.path(row["file"])) for row in result.data["trajectories"]]
+
+
+def _envelope_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 5: the hyperellipsoid that circumscribes the trajectories (Table 2, Fig. 12)."""
+    from washout.envelope import DATA_DIR, load_envelope
+
+    fit_envelope = _needed("washout.envelope", "fit_envelope")
+    trajectories = _trajectories(context.upstream["trajectories"])
+    bar = context.progress_bar("envelope", 1)
+    envelope = fit_envelope(trajectories)
+    envelope.save(directory / "envelope.json")
+    bar.advance()
+    report = envelope.to_mapping()
+    if context.config.aircraft.name == "wright_flyer":
+        paper = load_envelope(DATA_DIR / "paper_table2_envelope.json")
+        report["paper"] = paper.to_mapping()["semi_axes"]
+    else:
+        report["paper"] = None
+    figures = []
+    plot_pairs = _optional("washout.envelope_plot", "plot_envelope_pairs")
+    if plot_pairs is not None:
+        plot_pairs(trajectories, envelope, directory / "fig12_pairs.png")
+        figures.append(_figure("envelope", "Fig. 12", "fig12_pairs.png",
+                               "Simulator trajectories and the envelope's projections."))
+    return {"detail": "6-D hyperellipsoid", "report": {"envelope": report}, "figures": figures}
+
+
+def _hexapod_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 6: optimise the attachment points to the envelope, stroke fixed (Fig. 13)."""
+    from models.geometry import BASELINE_PATH, load_geometry, save_geometry
+    from washout.envelope import load_envelope
+
+    optimise_geometry = _needed("models.optimisation", "optimise_geometry")
+    workspace_objective = _needed("models.workspace", "workspace_objective")
+    settings = context.config.hexapod
+    baseline = load_geometry(
+        BASELINE_PATH if settings.baseline == "baseline" else settings.baseline
+    )
+    envelope = load_envelope(context.upstream["envelope"].path("envelope.json"))
+    before = workspace_objective(baseline, envelope)
+    result = optimise_geometry(
+        baseline, envelope, stroke_m=settings.stroke_m, max_iterations=settings.max_iterations,
+        population_size=settings.population, seed=settings.seed,
+        designs=settings.designs, progress=context.progress,
+    )
+    best = result.designs[0]
+    save_geometry(best.geometry, directory / "geometry.json")
+    save_geometry(baseline, directory / "baseline.json")
+    k0, k1 = before.objective, best.objective.objective
+    report = {
+        "baseline_objective": k0,
+        "optimised_objective": k1,
+        "improvement_percent": 100.0 * (k1 / k0 - 1.0) if k0 > 0 else None,
+        "paper_baseline_objective": 0.332,
+        "paper_optimised_objective": 0.430,
+        "stroke_m": best.geometry.stroke_m,
+        "baseline_limiting": before.to_mapping()["limiting"],
+        "optimised_limiting": best.objective.to_mapping()["limiting"],
+        "evaluations": result.evaluations,
+        "designs": [design.to_mapping() for design in result.designs],
+    }
+    figures = []
+    plot = _optional("models.workspace_plot", "plot_translation_workspace")
+    if plot is not None:
+        designs = {"baseline": baseline, "optimised": best.geometry}
+        plot(designs, envelope, directory / "fig13_workspace.png")
+        figures.append(_figure("hexapod", "Fig. 13", "fig13_workspace.png",
+                               "Translational workspace of the baseline and optimised bases."))
+        rotations = _optional("models.workspace_plot", "plot_rotation_slices")
+        if rotations is not None:
+            rotations(designs, envelope, directory / "rotation_slices.png")
+            figures.append(_figure("hexapod", "Rotational slices", "rotation_slices.png"))
+    detail = f"k {k0:.3f} → {k1:.3f}"
+    return {"detail": detail, "report": {"hexapod": report}, "figures": figures}
+
+
+def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss)."""
+    from models.geometry import load_geometry
+
+    campaign = _needed("bench.campaign", "run_campaign")
+    from bench.campaign import CampaignSettings, scenario_matrix, select_phases
+
+    settings = context.config.faults
+    geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
+    trajectories = context.upstream["trajectories"]
+    rows_in = trajectories.data["trajectories"]
+    chosen = next((row for row in rows_in if row["maneuver"] == settings.trajectory), rows_in[0])
+    trajectory = _trajectories(trajectories)[rows_in.index(chosen)]
+    campaign_settings = CampaignSettings(safety=settings.safety)
+    phases = select_phases(geometry, trajectory, campaign_settings)
+    scenarios = scenario_matrix(phases, settings.types, settings.legs, campaign_settings,
+                                safety=(True, False) if settings.unguarded else (True,))
+    results = campaign(geometry, trajectory, scenarios, campaign_settings,
+                       rrd_dir=directory, workers=settings.workers or None,
+                       progress=context.progress)
+    rows = []
+    for result in results:
+        row = result.to_dict()
+        rrd = f"{result.name}.rrd"
+        flat = {"scenario": result.name, "passed": result.passed}
+        flat.update({k: v for k, v in row.items()
+                     if not isinstance(v, Mapping | list) and k not in ("name",)})
+        if (directory / rrd).exists():
+            flat["rrd"] = rrd
+        rows.append(flat)
+    guarded = [r for r, s in zip(rows, scenarios, strict=True) if s.safety_enabled]
+    detail = (f"{sum(r['passed'] for r in guarded)}/{len(guarded)} guarded scenarios pass "
+              f"on {chosen['maneuver']}")
+    return {"detail": detail, "report": {"faults": rows}}
 
 
 STAGES: tuple[_Stage, ...] = (
     _Stage("pilot", (), _sections("aircraft"), _pilot_stage),
+    _Stage("washout", ("pilot",), _sections("aircraft", "washout"), _washout_stage),
+    _Stage("flights", (), _flight_inputs, _flights_stage),
+    _Stage("trajectories", ("flights", "washout"), lambda config: None, _trajectories_stage),
+    _Stage("envelope", ("trajectories",), lambda config: None, _envelope_stage),
+    _Stage("hexapod", ("envelope",), _sections("hexapod"), _hexapod_stage),
+    _Stage("faults", ("hexapod", "trajectories"), _sections("faults"), _faults_stage),
 )
 STAGE_NAMES: tuple[str, ...] = tuple(stage.name for stage in STAGES)
 
@@ -208,6 +459,7 @@ def run_design(
     overall = Progress("design", len(stages), enabled=progress)
     done: dict[str, StageResult] = {}
     rows: list[dict[str, Any]] = []
+    (out / "errors.log").unlink(missing_ok=True)
     for stage in stages:
         missing = [name for name in stage.upstream if name not in done]
         row: dict[str, Any] = {"name": stage.name, "status": NOT_AVAILABLE, "seconds": None}
@@ -228,15 +480,13 @@ def run_design(
                 )
             except StageUnavailable as err:
                 row["detail"] = str(err)
-            except InputError:
-                raise
-            except Exception as err:  # a stage's bug must not lose the others' results
-                row.update(status="failed", detail=f"{type(err).__name__}: {err}")
+            except Exception as err:  # one stage's failure must not lose the others' results
+                row.update(status="failed", detail=f"{type(err).__name__}: {err}",
+                           input_error=isinstance(err, InputError))
                 log = out / "errors.log"
                 log.parent.mkdir(parents=True, exist_ok=True)
                 with log.open("a", encoding="utf-8") as stream:
                     stream.write(f"--- stage {stage.name}\n{traceback.format_exc()}\n")
-                print(f"cuebench design: stage {stage.name} failed: {err}", file=sys.stderr)
             else:
                 done[stage.name] = result
                 row.update(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 __all__ = ["register"]
@@ -41,4 +42,9 @@ def _design(args: argparse.Namespace) -> int:
         config, args.out, use_cache=not args.no_cache, progress=not args.quiet
     )
     print(markdown_summary(results), end="")
-    return 0 if all(stage["status"] != "failed" for stage in results["stages"]) else 1
+    failed = [stage for stage in results["stages"] if stage["status"] == "failed"]
+    for stage in failed:
+        print(f"cuebench: error: stage {stage['name']}: {stage['detail']}", file=sys.stderr)
+    if any(stage.get("input_error") for stage in failed):
+        return 2
+    return 1 if failed else 0

@@ -32,7 +32,7 @@ from bench.safety import SafetyParameters
 from pilot.aircraft import DATA_DIR as AIRCRAFT_DATA_DIR
 from pilot.aircraft import Aircraft
 from pilot.parameter_files import ParameterFileError, parameters_from_mapping, read_mapping
-from pilot.validation import InputError, require_positive, require_range
+from pilot.validation import InputError, require_range
 from washout.washout_parameters import CW2_PATH, WashoutParameters
 
 __all__ = [
@@ -93,24 +93,25 @@ class FlightSettings:
 
     Parameters
     ----------
-    jsbsim_model : str
-        JSBSim aircraft name (``wrightFlyer1903``, ``c172p``, …).
-    seed : int
-        Seed of the turbulence and of everything random downstream.
-    duration_s : float
-        Length of each flight file [s], in (0, 3600].
+    maneuver_file : str
+        Maneuver set with its JSBSim setup (:func:`pilot.flight_generation.load_maneuvers`);
+        empty: the shipped Wright Flyer set ``pilot/data/maneuvers.toml``; else a path
+        relative to the config file. Its ``setup.linear_aircraft`` is replaced by this
+        configuration's aircraft.
     maneuvers : tuple of str
-        Maneuvers to fly; empty means the flight stage's full set.
+        Maneuvers to fly; empty means all of the file.
+    seed : int
+        Turbulence seed.
+    duration_s : float
+        Longest flight file [s]: longer maneuvers are cut to it, in (0, 3600].
     """
 
-    jsbsim_model: str
-    seed: int = 1
-    duration_s: float = 60.0
+    maneuver_file: str = ""
     maneuvers: tuple[str, ...] = ()
+    seed: int = 1
+    duration_s: float = 3600.0
 
     def __post_init__(self) -> None:
-        if not self.jsbsim_model:
-            raise DesignConfigError("jsbsim_model must not be empty")
         _positive_int("seed", self.seed, 0, 2**32 - 1)
         require_range(
             "duration_s", self.duration_s, 0.0, 3600.0, open_low=True, error=DesignConfigError
@@ -135,6 +136,8 @@ class HexapodSettings:
         Population size (per variable) of the global optimiser.
     designs : int
         Number of distinct best designs to report (the paper's local minima).
+    seed : int
+        Seed of the global optimiser.
     """
 
     baseline: str = "baseline"
@@ -143,12 +146,14 @@ class HexapodSettings:
     max_iterations: int = 40
     population: int = 8
     designs: int = 3
+    seed: int = 0
 
     def __post_init__(self) -> None:
         require_range("stroke_m", self.stroke_m, 0.0, 2.0, open_low=True, error=DesignConfigError)
         _positive_int("max_iterations", self.max_iterations)
         _positive_int("population", self.population, 2, 1000)
         _positive_int("designs", self.designs, 1, 20)
+        _positive_int("seed", self.seed, 0, 2**32 - 1)
 
 
 @dataclass(frozen=True)
@@ -195,7 +200,10 @@ class BenchSettings:
 
 @dataclass(frozen=True)
 class FaultSettings:
-    """The fault campaign (paper: failure modes, runaway and valve-0).
+    """The fault campaign (paper: failure modes such as runaway and valve-0).
+
+    The campaign picks the fault onsets on the trajectory itself (where a leg moves
+    fastest and where one is furthest out, :func:`bench.campaign.select_phases`).
 
     Parameters
     ----------
@@ -203,33 +211,35 @@ class FaultSettings:
         Fault types to inject (see :data:`bench.faults.FAULT_TYPES`).
     legs : tuple of int
         Legs to fault, each 0–5.
-    phases : tuple of float
-        Onset times as fractions of the run, each in (0, 1).
-    duration_s : float
-        Length of each fault run [s].
+    trajectory : str
+        Maneuver whose simulator trajectory carries the faults; empty: the first.
+    unguarded : bool
+        Also run every scenario without the safety system (to show it would fail).
+    workers : int
+        Local worker processes; 0: all cores.
     safety : SafetyParameters
         Safety-system thresholds (monitors, detection, park profile).
     """
 
     types: tuple[str, ...] = FAULT_TYPES
     legs: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
-    phases: tuple[float, ...] = (0.3, 0.7)
-    duration_s: float = 6.0
+    trajectory: str = ""
+    unguarded: bool = True
+    workers: int = 0
     safety: SafetyParameters = field(default_factory=SafetyParameters)
 
     def __post_init__(self) -> None:
+        if not self.types:
+            raise DesignConfigError("types must not be empty")
         for i, kind in enumerate(self.types):
             if kind not in FAULT_TYPES:
                 allowed = ", ".join(FAULT_TYPES)
                 raise DesignConfigError(f"types[{i}] must be one of {allowed} (got {kind!r})")
+        if not self.legs:
+            raise DesignConfigError("legs must not be empty")
         for i, leg in enumerate(self.legs):
             _positive_int(f"legs[{i}]", leg, 0, LEG_COUNT - 1)
-        for i, phase in enumerate(self.phases):
-            require_range(
-                f"phases[{i}]", phase, 0.0, 1.0, open_low=True, open_high=True,
-                error=DesignConfigError,
-            )
-        require_positive("duration_s", self.duration_s, DesignConfigError)
+        _positive_int("workers", self.workers, 0, 256)
 
 
 @dataclass(frozen=True)
@@ -321,7 +331,8 @@ def design_config_from_mapping(
     """Build a :class:`DesignConfig` from parsed TOML/JSON, naming bad keys.
 
     ``aircraft`` and ``washout.initial`` may be tables, or strings naming a
-    shipped file (``"wright_flyer"``, ``"cw2"``) or a path relative to ``base_dir``.
+    shipped file (``"wright_flyer"``, ``"cw2"``) or a path relative to ``base_dir``;
+    ``flights.maneuver_file`` is resolved against ``base_dir`` too.
     """
     data = dict(data)
     base = Path(base_dir)
@@ -335,6 +346,12 @@ def design_config_from_mapping(
         data["washout"]["initial"] = _referenced_mapping(
             "washout.initial", washout["initial"], WASHOUT_DATA_DIR, base, source
         )
+    flights = data.get("flights")
+    if isinstance(flights, Mapping) and isinstance(flights.get("maneuver_file"), str):
+        if flights["maneuver_file"]:
+            data["flights"] = {
+                **flights, "maneuver_file": str((base / flights["maneuver_file"]).resolve())
+            }
     try:
         return parameters_from_mapping(DesignConfig, data, source=source)
     except ParameterFileError as err:

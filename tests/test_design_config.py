@@ -26,7 +26,7 @@ def test_default_is_the_wright_flyer_with_the_shipped_aircraft_and_cw2():
     config = load_design_config()
     assert config.aircraft == load_aircraft("wright_flyer")
     assert config.washout.initial == load_washout_parameters()
-    assert config.flights.jsbsim_model == "wrightFlyer1903"
+    assert config.flights.maneuver_file == ""  # the shipped Wright Flyer maneuvers
     assert config.hexapod.stroke_m == 0.2  # the paper keeps the 20 cm stroke
 
 
@@ -88,7 +88,7 @@ def test_wrong_type_is_named(section, key, value, expected):
         (("washout", "simulation_delay_s"), 2.0),
         (("faults", "legs"), [0, 6]),
         (("faults", "types"), ["meltdown"]),
-        (("faults", "phases"), [1.0]),
+        (("faults", "workers"), -1),
         (("faults", "safety", "park_velocity_m_s"), -1.0),
         (("bench", "omct_frequencies_rad_s"), [2.0, 1.0]),
         (("feedback", "crossover_tolerance"), 0.0),
