@@ -1,11 +1,126 @@
-"""Command-line commands of this stage (see ``bench.cli``)."""
+"""Command-line commands of this stage (see ``bench.cli``): ``cuebench pilot …``."""
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 
 __all__ = ["register"]
+
+# Names are checked by the library (one-line InputError, exit status 2), not argparse.
+AXES = ("pitch", "roll")
+TASKS = ("disturbance", "maneuver")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add this stage's commands to the ``cuebench`` parser."""
+    pilot = subparsers.add_parser("pilot", help="pilot–aircraft analysis (paper step 1)")
+    commands = pilot.add_subparsers(dest="pilot_command", required=True, metavar="COMMAND")
+
+    def common(parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("--aircraft", default=None,
+                            help="aircraft file (.toml/.json) or shipped name (wright_flyer)")
+        parser.add_argument("--json", action="store_true", help="print JSON")
+
+    loop = commands.add_parser("loop", help="loop metrics for given weights")
+    loop.add_argument("--axis", required=True, metavar="{pitch,roll}")
+    loop.add_argument("--task", required=True, metavar="{disturbance,maneuver}")
+    loop.add_argument("--weights", required=True, metavar="A,B,C",
+                      help="W_C_att,W_C_rate,W_SCC (non-negative numbers)")
+    common(loop)
+    loop.set_defaults(handler=_loop)
+
+    adapt = commands.add_parser("adapt", help="adapt the weights (minimise J)")
+    adapt.add_argument("--axis", required=True, metavar="{pitch,roll}")
+    adapt.add_argument("--task", required=True, metavar="{disturbance,maneuver}")
+    adapt.add_argument("--feedback", required=True, metavar="{visual,visual-motion}")
+    common(adapt)
+    adapt.set_defaults(handler=_adapt)
+
+    table = commands.add_parser("table", help="Table 1's real-flight rows next to the paper's")
+    table.add_argument("--plot", metavar="DIR", default=None,
+                       help="write Bode plots (Figs. 9 and 10) to DIR")
+    common(table)
+    table.set_defaults(handler=_table)
+
+    modes = commands.add_parser("modes", help="poles and modes of the aircraft")
+    common(modes)
+    modes.set_defaults(handler=_modes)
+
+
+def _print(args: argparse.Namespace, data: object, text: str) -> None:
+    print(json.dumps(data, indent=2) if args.json else text)
+
+
+def _metrics_text(data: dict) -> str:
+    w = data["weights"]
+    lines = [f"weights: W_C_att={w['W_C_att']:.4g} W_C_rate={w['W_C_rate']:.4g} "
+             f"W_SCC={w['W_SCC']:.4g}"]
+    for key in ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "std_control", "cost",
+                "closed_loop_stable"):
+        lines.append(f"{key}: {data[key]}")
+    return "\n".join(lines)
+
+
+def _loop(args: argparse.Namespace) -> int:
+    from pilot.aircraft import load_aircraft
+    from pilot.loop import evaluate_loop
+    from pilot.pilot_model import PilotWeights
+
+    weights = PilotWeights.parse(args.weights)
+    metrics = evaluate_loop(load_aircraft(args.aircraft), args.axis, args.task, weights)
+    data = {**metrics.to_dict(), "weights": weights.to_dict()}
+    _print(args, data, _metrics_text(data))
+    return 0
+
+
+def _adapt(args: argparse.Namespace) -> int:
+    from pilot.adaptation import adapt_weights
+    from pilot.aircraft import load_aircraft
+
+    data = adapt_weights(load_aircraft(args.aircraft), args.axis, args.task,
+                         args.feedback).to_dict()
+    _print(args, data, _metrics_text(data))
+    return 0
+
+
+def _extra_conditions(args: argparse.Namespace) -> dict:
+    """Simulator conditions (name → MotionCueing) added to the table; none yet."""
+    return {}
+
+
+def _table(args: argparse.Namespace) -> int:
+    from pilot.aircraft import load_aircraft
+    from pilot.plots import plot_aircraft_bode, plot_pilot_bode
+    from pilot.table import format_table, pilot_table
+
+    aircraft = load_aircraft(args.aircraft)
+    conditions = _extra_conditions(args)
+    rows = pilot_table(aircraft, conditions, progress=True)
+    _print(args, rows, format_table(rows))
+    if args.plot:
+        out = Path(args.plot)
+        written = [plot_aircraft_bode(aircraft, out / "aircraft_bode.png")]
+        for task in TASKS:
+            written.append(plot_pilot_bode(aircraft, rows, out / f"pilot_bode_{task}.png",
+                                           task=task, conditions=conditions))
+        if not args.json:
+            print("plots: " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def _modes(args: argparse.Namespace) -> int:
+    from pilot.aircraft import load_aircraft
+
+    aircraft = load_aircraft(args.aircraft)
+    data = {axis: aircraft.modes(axis) for axis in AXES}
+    lines = []
+    for axis, modes in data.items():
+        for m in modes:
+            kind = "unstable" if m["unstable"] else "stable"
+            extra = f", doubles in {m['time_to_double_s']:.2f} s" if m["unstable"] else ""
+            lines.append(f"{axis}: pole {m['pole_real']:+.4f}{m['pole_imag']:+.4f}j  "
+                         f"ω={m['omega_rad_s']:.3f} rad/s ζ={m['damping']:.3f} ({kind}{extra})")
+    _print(args, data, "\n".join(lines))
+    return 0
