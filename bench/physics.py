@@ -155,12 +155,15 @@ class BenchPhysics:
         """Actuator velocity rating [m/s]."""
         return float(self.geometry.actuator_velocity_rating_m_s)
 
-    def reset(self, pose: np.ndarray | None = None) -> None:
+    def reset(self, pose: np.ndarray | None = None, settle_s: float = 0.5) -> None:
         """Reset to the ``neutral`` keyframe, or to rest at ``pose`` (aviation, (6,)).
 
         At a pose the platform, the legs (universal-joint angles and lengths)
         and the servo setpoints are placed exactly, so the loops are closed.
-        Faults (force scales, damping) are cleared and the events emptied.
+        The servos start unloaded, so the bench then settles for ``settle_s``
+        (the platform sinks by the servo compliance, ~0.5 mm) and the clock
+        restarts at 0. Faults (force scales, damping) are cleared and the
+        events emptied.
         """
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, self._neutral_key)
@@ -186,6 +189,11 @@ class BenchPhysics:
             d.qpos[self._slide_qpos] = lengths
             d.act[self._act] = lengths
         mujoco.mj_forward(m, d)
+        settle_s = require_non_negative("settle_s", settle_s, BenchPhysicsError)
+        steps = round(settle_s / self.timestep_s)
+        if steps:
+            self.step(steps)
+            d.time = 0.0
 
     def step(self, nstep: int = 1) -> None:
         """Advance ``nstep`` physics steps (one native call)."""
@@ -213,7 +221,7 @@ class BenchPhysics:
         self.data.ctrl[self._actuators] = velocities_m_s
 
     def velocity_commands_m_s(self) -> np.ndarray:
-        """The current leg velocity commands (6,) [m/s]."""
+        """The leg velocity commands as set (6,) [m/s]; MuJoCo applies them clamped."""
         return self.data.ctrl[self._actuators].copy()
 
     def stroke_limits_m(self) -> tuple[float, float]:

@@ -19,7 +19,7 @@ def physics() -> BenchPhysics:
 
 
 def test_reset_to_a_pose_closes_the_loops_at_the_ik_lengths(physics: BenchPhysics) -> None:
-    physics.reset(POSE)
+    physics.reset(POSE, settle_s=0.0)
     assert_allclose(physics.platform_pose(), POSE, atol=1e-12)
     assert_allclose(physics.leg_lengths_m(), inverse_kinematics(physics.geometry, POSE)[0],
                     atol=1e-12)
@@ -40,9 +40,10 @@ def test_a_tilted_platform_reads_gravity_in_its_own_axes(physics: BenchPhysics) 
     # Pitch up by θ: gravity's reaction in platform axes is g·(sin θ, 0, −cos θ).
     theta = 0.1
     physics.reset(np.array([0, 0, 0, 0, theta, 0]))
-    physics.step(500)
-    expected = GRAVITY_M_S2 * np.array([np.sin(theta), 0.0, -np.cos(theta)])
-    assert_allclose(physics.pilot_head_specific_force(), expected, atol=2e-3)
+    settled = physics.platform_pose()[4]
+    assert settled == pytest.approx(theta, abs=1e-3)
+    expected = GRAVITY_M_S2 * np.array([np.sin(settled), 0.0, -np.cos(settled)])
+    assert_allclose(physics.pilot_head_specific_force(), expected, atol=2e-4)
 
 
 def test_reactions_balance_each_leg_against_its_weight(physics: BenchPhysics) -> None:
@@ -56,7 +57,7 @@ def test_reactions_balance_each_leg_against_its_weight(physics: BenchPhysics) ->
 
 
 def test_velocity_commands_move_the_setpoints_within_the_rating(physics: BenchPhysics) -> None:
-    physics.reset()
+    physics.reset(settle_s=0.0)
     start = physics.actuator_setpoints_m()
     physics.set_leg_velocity_commands(np.array([0.1, -0.1, 0.0, 0.0, 5.0, -5.0]))
     physics.step(10)

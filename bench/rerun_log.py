@@ -1,0 +1,183 @@
+"""Write a bench run to a rerun recording (``.rrd``) with a blueprint; summarise one.
+
+Entities (time line ``sim_time``, seconds of simulated time; 3-D in the
+aviation base frame, declared FRD so the viewer shows z down):
+
+- ``world/base``, ``world/legs`` (coloured by |force| / rating: green → red),
+  ``world/platform``, ``world/pilot_head``: the mechanism over time;
+- ``legs/force``, ``legs/length/{measured,commanded}``,
+  ``platform/pose/{measured,commanded}``,
+  ``cues/specific_force/{measured,intended}``,
+  ``cues/angular_rate/{measured,intended}``, ``constraint/violation_mm``:
+  scalar series;
+- ``events``: faults, detections, errors (text log).
+
+Everything is sent column-wise in a few calls (``send_columns``), and the
+file is written through :func:`pilot.atomic_write.atomic_path`: it is
+complete (footer included) or absent.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from bench.bench_log import BenchLog, ReferenceSeries
+from pilot.atomic_write import atomic_path
+from pilot.validation import InputError
+from washout.pose import POSE_DOFS
+
+__all__ = [
+    "APPLICATION_ID",
+    "RecordingError",
+    "bench_blueprint",
+    "recording_summary",
+    "write_recording",
+]
+
+APPLICATION_ID = "cuebench"
+TIMELINE = "sim_time"
+#: Frames per second of the 3-D view (the scalar series keep every sample).
+VIEW_RATE_HZ = 25.0
+_EVENT_LEVELS = {"fault": "WARN", "detection": "WARN", "error": "ERROR", "check": "INFO"}
+
+
+class RecordingError(InputError):
+    """A recording file that cannot be read."""
+
+
+def bench_blueprint() -> rrb.Blueprint:
+    """Layout: the 3-D mechanism and the events left, the series right."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial3DView(name="Motion base", origin="/world"),
+                rrb.TextLogView(name="Events", origin="/events"),
+                row_shares=[3, 1],
+            ),
+            rrb.Vertical(
+                rrb.TimeSeriesView(name="Leg force [N]", origin="/legs/force"),
+                rrb.TimeSeriesView(name="Leg length [m]", origin="/legs/length"),
+                rrb.TimeSeriesView(name="Specific force at head [m/s²]",
+                                   origin="/cues/specific_force"),
+                rrb.TimeSeriesView(name="Angular rate at head [rad/s]",
+                                   origin="/cues/angular_rate"),
+                rrb.TimeSeriesView(name="Platform pose", origin="/platform/pose"),
+                rrb.TimeSeriesView(name="Closure violation [mm]", origin="/constraint"),
+            ),
+            column_shares=[2, 3],
+        ),
+        collapse_panels=True,
+    )
+
+
+def _series(rec: rr.RecordingStream, path: str, times: rr.TimeColumn, values: np.ndarray,
+            labels: list[str]) -> None:
+    rec.log(path, rr.SeriesLines(names=labels), static=True)
+    rec.send_columns(path, indexes=[times], columns=rr.Scalars.columns(scalars=values))
+
+
+def _force_colours(forces: np.ndarray, rating: float) -> np.ndarray:
+    """RGBA (…, 4) from green (no load) through yellow to red (at the rating)."""
+    x = np.clip(np.abs(forces) / rating, 0.0, 1.0)
+    red = np.clip(2.0 * x, 0.0, 1.0)
+    green = np.clip(2.0 * (1.0 - x), 0.0, 1.0)
+    rgba = np.stack([red, green, np.full_like(x, 0.15), np.ones_like(x)], axis=-1)
+    return (255 * rgba).astype(np.uint8)
+
+
+def _log_mechanism(rec: rr.RecordingStream, log: BenchLog, force_rating_n: float,
+                   leg_radius_m: float) -> None:
+    base = log.base_joints_m
+    rec.log("world", rr.ViewCoordinates.FRD, static=True)
+    rec.log("world/base", rr.LineStrips3D([np.vstack([base, base[:1]])], colors=[90, 90, 90],
+                                          radii=0.01), static=True)
+    if log.time_s.size == 0:
+        return
+    stride = max(1, round(1.0 / (VIEW_RATE_HZ * np.median(np.diff(log.time_s))))
+                 if log.time_s.size > 1 else 1)
+    rows = np.arange(0, log.time_s.size, stride)
+    n = rows.size
+    times = rr.TimeColumn(TIMELINE, duration=log.time_s[rows])
+    top = log.platform_joints_m[rows]
+    legs = np.stack([np.broadcast_to(base, top.shape), top], axis=2).reshape(n * 6, 2, 3)
+    rec.send_columns("world/legs", indexes=[times], columns=rr.LineStrips3D.columns(
+        strips=legs, colors=_force_colours(log.leg_forces_n[rows], force_rating_n).reshape(-1, 4),
+        radii=np.full(n * 6, leg_radius_m, dtype=np.float32),
+    ).partition(np.full(n, 6)))
+    ring = np.concatenate([top, top[:, :1]], axis=1)
+    rec.send_columns("world/platform", indexes=[times], columns=rr.LineStrips3D.columns(
+        strips=ring, colors=np.tile([[50, 100, 180, 255]], (n, 1)).astype(np.uint8),
+        radii=np.full(n, 0.012, dtype=np.float32)))
+    rec.send_columns("world/pilot_head", indexes=[times], columns=rr.Points3D.columns(
+        positions=log.pilot_head_m[rows], colors=np.tile([[230, 150, 30, 255]], (n, 1)).astype(
+            np.uint8), radii=np.full(n, 0.05, dtype=np.float32)))
+
+
+def write_recording(
+    path: str | os.PathLike[str],
+    log: BenchLog,
+    reference: ReferenceSeries | None = None,
+    force_rating_n: float | None = None,
+    leg_radius_m: float = 0.045,
+) -> Path:
+    """Write ``log`` (and what was commanded, if given) to an ``.rrd`` file, atomically."""
+    rating = force_rating_n if force_rating_n is not None else max(
+        1.0, float(np.max(np.abs(log.leg_forces_n), initial=1.0)))
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        rec = rr.RecordingStream(APPLICATION_ID)
+        rec.set_log_time_enabled(False)
+        rec.set_log_tick_enabled(False)
+        rec.save(tmp, default_blueprint=bench_blueprint())
+        try:
+            times = rr.TimeColumn(TIMELINE, duration=log.time_s)
+            legs = [f"leg {i}" for i in range(6)]
+            _log_mechanism(rec, log, rating, leg_radius_m)
+            _series(rec, "legs/force", times, log.leg_forces_n, legs)
+            _series(rec, "legs/length/measured", times, log.leg_lengths_m, legs)
+            _series(rec, "platform/pose/measured", times, log.platform_pose, list(POSE_DOFS))
+            _series(rec, "cues/specific_force/measured", times, log.specific_force_m_s2,
+                    ["f_x", "f_y", "f_z"])
+            _series(rec, "cues/angular_rate/measured", times, log.angular_rate_rad_s,
+                    ["p", "q", "r"])
+            _series(rec, "constraint/violation_mm", times, 1e3 * log.constraint_violation_m, legs)
+            if reference is not None:
+                _series(rec, "legs/length/commanded", times, reference.leg_lengths_m,
+                        [f"{leg} cmd" for leg in legs])
+                _series(rec, "platform/pose/commanded", times, reference.pose,
+                        [f"{d} cmd" for d in POSE_DOFS])
+                _series(rec, "cues/specific_force/intended", times,
+                        reference.specific_force_m_s2, ["f_x intended", "f_y intended",
+                                                        "f_z intended"])
+                _series(rec, "cues/angular_rate/intended", times, reference.angular_rate_rad_s,
+                        ["p intended", "q intended", "r intended"])
+            for event in log.events:
+                rec.set_time(TIMELINE, duration=event.time_s)
+                rec.log("events", rr.TextLog(f"[{event.kind}] {event.message}",
+                                             level=_EVENT_LEVELS.get(event.kind, "INFO")))
+        finally:
+            rec.disconnect()
+    return target
+
+
+def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, object]]:
+    """Entities of a recording with their row count and columns (no viewer needed)."""
+    from rerun.chunk import RrdReader
+
+    path = Path(path)
+    if not path.is_file():
+        raise RecordingError(f"{path}: recording not found")
+    try:
+        store = RrdReader(path).store()
+    except (RuntimeError, ValueError, OSError) as err:
+        raise RecordingError(f"{path}: not a complete rerun recording ({err})") from None
+    summary: dict[str, dict[str, object]] = {}
+    for chunk in store.stream():
+        entry = summary.setdefault(chunk.entity_path, {"rows": 0, "static": chunk.is_static})
+        entry["rows"] = int(entry["rows"]) + chunk.num_rows
+    return dict(sorted(summary.items()))

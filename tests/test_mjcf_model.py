@@ -1,0 +1,133 @@
+"""Tests of the MJCF Stewart platform builder."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from models import names
+from models.geometry import BASELINE_PATH, load_geometry
+from models.mjcf_model import (
+    SHIPPED_GEOMETRIES,
+    MjcfError,
+    MjcfSettings,
+    build_mjcf_xml,
+    build_model,
+    leg_neutral_lengths_m,
+    shipped_xml_path,
+)
+
+_OBJECTS = {
+    "body": "nbody", "joint": "njnt", "geom": "ngeom", "site": "nsite", "actuator": "nu",
+    "sensor": "nsensor", "equality": "neq", "key": "nkey", "light": "nlight",
+}
+
+
+@pytest.fixture(scope="module")
+def geometry():
+    return load_geometry(BASELINE_PATH)
+
+
+@pytest.fixture(scope="module")
+def model(geometry) -> mujoco.MjModel:
+    return build_model(geometry)
+
+
+@pytest.mark.parametrize("kind", sorted(_OBJECTS))
+def test_every_element_is_named(model: mujoco.MjModel, kind: str) -> None:
+    count = getattr(model, _OBJECTS[kind])
+    accessor = getattr(model, kind)
+    first = 1 if kind == "body" else 0  # body 0 is MuJoCo's world
+    unnamed = [i for i in range(first, count) if not accessor(i).name]
+    assert count > 0 and unnamed == []
+
+
+def test_names_module_spells_every_element(model: mujoco.MjModel) -> None:
+    declared = {value for key, value in vars(names).items() if key.isupper() and isinstance(
+        value, str)}
+    declared |= {n for key, value in vars(names).items() if key.isupper() and isinstance(
+        value, tuple) for item in value for n in (item if isinstance(item, tuple) else (item,))}
+    used = {getattr(model, kind)(i).name for kind, count in _OBJECTS.items()
+            for i in range(getattr(model, count))} - {"world"}
+    assert used <= declared
+
+
+def test_legs_are_one_default_class_differing_only_in_placement(geometry) -> None:
+    xml = build_mjcf_xml(geometry)
+    spec = mujoco.MjSpec.from_string(xml)
+    cylinders = [spec.body(n) for n in names.LEG_CYLINDER_BODIES]
+    assert {b.childclass for b in cylinders} == {names.LEG_CLASS}
+    rods = [spec.body(n) for n in names.LEG_ROD_BODIES]
+    assert len({tuple(b.pos) for b in rods}) == 1
+    slides = [spec.joint(n) for n in names.LEG_SLIDES]
+    assert {j.classname.name for j in slides} == {names.LEG_SLIDE_CLASS}
+
+
+def test_servos_carry_the_geometry_ratings(model: mujoco.MjModel, geometry) -> None:
+    for name in names.LEG_ACTUATORS:
+        act = model.actuator(name)
+        assert act.dyntype[0] == mujoco.mjtDyn.mjDYN_INTEGRATOR  # intvelocity
+        assert_allclose(act.ctrlrange, [-geometry.actuator_velocity_rating_m_s,
+                                        geometry.actuator_velocity_rating_m_s])
+        assert_allclose(act.forcerange, [-geometry.actuator_force_rating_n,
+                                         geometry.actuator_force_rating_n])
+        assert_allclose(act.actrange, [geometry.leg_min_length_m, geometry.leg_max_length_m])
+
+
+def test_stiffness_and_closure_respect_the_timestep(model: mujoco.MjModel, geometry) -> None:
+    settings = MjcfSettings()
+    dt = model.opt.timestep
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert np.all(model.eq_solref[:, 0] >= 2 * dt)     # refsafe would raise it silently
+    rod = model.body(names.LEG_ROD_BODIES[0]).mass[0]
+    assert np.sqrt(settings.servo_stiffness_n_m / (rod + settings.slide_armature_kg)) * dt < 0.5
+
+
+def test_payload_mass_and_inertia_are_the_platform_body(model: mujoco.MjModel, geometry) -> None:
+    platform = model.body(names.PLATFORM_BODY)
+    assert platform.mass[0] == pytest.approx(geometry.payload_mass_kg)
+    assert_allclose(np.sort(platform.inertia), np.sort(geometry.payload_inertia_kg_m2))
+    assert_allclose(platform.ipos, np.array(geometry.payload_com_m) * [1, -1, -1])
+
+
+def test_neutral_keyframe_closes_every_loop(model: mujoco.MjModel, geometry) -> None:
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(names.NEUTRAL_KEYFRAME).id)
+    mujoco.mj_forward(model, data)
+    rods = [model.site(n).id for n in names.LEG_ROD_END_SITES]
+    tops = [model.site(n).id for n in names.LEG_PLATFORM_SITES]
+    assert np.linalg.norm(data.site_xpos[rods] - data.site_xpos[tops], axis=1).max() < 1e-9
+    assert_allclose(leg_neutral_lengths_m(geometry), geometry.neutral_leg_lengths_m, rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", SHIPPED_GEOMETRIES)
+def test_shipped_xml_matches_the_builder(name: str) -> None:
+    source = BASELINE_PATH.with_name(f"{name}.json")
+    if not source.exists():
+        assert not shipped_xml_path(name).exists()  # no stale XML without its geometry
+        return
+    assert shipped_xml_path(name).read_text(encoding="utf-8") == build_mjcf_xml(
+        load_geometry(source)), "regenerate with: python -m models.mjcf_model"
+
+
+def test_shipped_xml_compiles_and_steps_without_warnings() -> None:
+    model = mujoco.MjModel.from_xml_path(str(shipped_xml_path("baseline")))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    mujoco.mj_step(model, data, 300)
+    assert all(w.number == 0 for w in data.warning)
+    assert np.isfinite(data.qpos).all()
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [({"timestep_s": 0.0}, "timestep_s must be > 0"),
+     ({"closure_time_constant_s": 0.001}, "closure_time_constant_s must be >= 2"),
+     ({"cushion_time_constant_s": 0.001}, "cushion_time_constant_s must be >= 2"),
+     ({"cylinder_length_fraction": 1.5}, "cylinder_length_fraction")],
+)
+def test_bad_settings_are_rejected(changes, match) -> None:
+    with pytest.raises(MjcfError, match=match):
+        MjcfSettings(**changes)

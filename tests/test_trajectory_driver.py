@@ -1,0 +1,65 @@
+"""Tests of the trajectory driver: setpoints follow the IK of the commanded pose."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from bench.physics import BenchPhysics
+from bench.scenario import Hook, Scenario
+from bench.trajectory_driver import DriverError, TrajectoryDriver, interpolate_poses
+from models.geometry import load_geometry
+from models.kinematics import inverse_kinematics
+
+
+@pytest.fixture(scope="module")
+def physics() -> BenchPhysics:
+    return BenchPhysics(load_geometry())
+
+
+class _Setpoints(Hook):
+    def __init__(self) -> None:
+        self.times, self.values = [], []
+
+    def after_step(self, physics: BenchPhysics) -> None:
+        self.times.append(physics.time_s)
+        self.values.append(physics.actuator_setpoints_m())
+
+
+def test_setpoints_reach_the_commanded_lengths_each_period(physics: BenchPhysics) -> None:
+    t = np.linspace(0.0, 1.0, 101)
+    poses = np.zeros((t.size, 6))
+    poses[:, 2] = -0.02 * np.sin(np.pi * t)   # heave up and back
+    poses[:, 4] = 0.05 * t                     # pitch ramp
+    driver = TrajectoryDriver(physics.geometry, t, poses, 0.005)
+    physics.reset(driver.initial_pose)
+    probe = _Setpoints()
+    Scenario(physics, [driver, probe], driver.duration_s, 0.005).run()
+    expected = inverse_kinematics(physics.geometry, interpolate_poses(t, poses,
+                                                                      np.array(probe.times)))
+    assert_allclose(np.array(probe.values), expected, atol=1e-9)
+
+
+def test_commands_are_clamped_to_the_velocity_rating(physics: BenchPhysics) -> None:
+    t = np.array([0.0, 0.05, 0.1])
+    poses = np.zeros((3, 6))
+    poses[1:, 2] = -0.1                        # 10 cm heave step
+    driver = TrajectoryDriver(physics.geometry, t, poses, 0.005)
+    physics.reset(driver.initial_pose)
+    driver.before_step(physics)
+    assert np.all(np.abs(physics.velocity_commands_m_s()) > physics.velocity_rating_m_s)
+    physics.step(5)  # MuJoCo applies the command clamped to ctrlrange
+    moved = physics.actuator_setpoints_m() - inverse_kinematics(physics.geometry, poses[:1])[0]
+    assert_allclose(np.abs(moved), physics.velocity_rating_m_s * 0.005, rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("t", "poses", "match"),
+    [(np.array([0.0]), np.zeros((1, 6)), "at least 2 samples"),
+     (np.array([0.0, 1.0]), np.zeros((2, 5)), "poses must have shape"),
+     (np.array([0.0, np.nan]), np.zeros((2, 6)), "t_s must be finite")],
+)
+def test_bad_trajectories_are_rejected(physics: BenchPhysics, t, poses, match) -> None:
+    with pytest.raises(DriverError, match=match):
+        TrajectoryDriver(physics.geometry, t, poses, 0.005)
