@@ -38,10 +38,10 @@ def _continuous_blocks(params):
     for ch in params.rotational:
         hp = _hp2(W, ch.omega_hp_rad_s, ch.zeta_hp)
         blocks.append([hp / s, hp])
-    lp = params.tilt.omega_lp_rad_s**2 / (s**2 + 2 * params.tilt.zeta_lp
-                                          * params.tilt.omega_lp_rad_s * s
-                                          + params.tilt.omega_lp_rad_s**2)
-    return [*blocks, [lp], [lp]]
+    for tilt in params.tilt:
+        w = tilt.omega_lp_rad_s
+        blocks.append([w**2 / (s**2 + 2 * tilt.zeta_lp * w * s + w**2)])
+    return blocks
 
 
 def test_transfer_functions_match_closed_form():
@@ -49,7 +49,7 @@ def test_transfer_functions_match_closed_form():
     built = (
         [translational_transfer_functions(ch) for ch in CW2.translational]
         + [rotational_transfer_functions(ch) for ch in CW2.rotational]
-        + [[tilt_transfer_function(CW2.tilt)]] * 2
+        + [[tilt_transfer_function(tilt)] for tilt in CW2.tilt]
     )
     for tfs, responses in zip(built, expected, strict=True):
         for tf, response in zip(tfs, responses, strict=True):
@@ -107,12 +107,23 @@ def test_sustained_surge_is_tilt_coordinated():
     traj = ClassicalWashout(CW2, 0.01).run(f, np.zeros((n, 3)))
     k = CW2.surge.gain
     assert traj.pose[-1, 4] == pytest.approx(np.arcsin(k / GRAVITY_M_S2), rel=1e-6)
-    assert np.max(np.abs(traj.velocity[:, 4])) <= CW2.tilt.tilt_rate_limit_rad_s * (1 + 1e-9)
+    rate_limit = CW2.tilt_pitch.tilt_rate_limit_rad_s
+    assert np.max(np.abs(traj.velocity[:, 4])) <= rate_limit * (1 + 1e-9)
     # Residual x offset: the HP sees k(cos θ − 1)·f_x... → millimetres (no 1st-order stage).
     assert abs(traj.pose[-1, 0]) < 5e-3
     cue = traj.intended_specific_force_body()[-1]
     np.testing.assert_allclose(cue[0], k * 1.0, rtol=1e-3)  # g·sin θ = kf·f_x
     np.testing.assert_allclose(cue[2], -GRAVITY_M_S2 * np.cos(traj.pose[-1, 4]), rtol=1e-9)
+
+
+def test_sustained_sway_rolls_left():
+    """f_y = +1 m/s² held: the platform rolls left, φ → −arcsin(kf·f_y/g)."""
+    n = 12000
+    f = np.tile(REST + np.array([0.0, 1.0, 0.0]), (n, 1))
+    traj = ClassicalWashout(CW2, 0.01).run(f, np.zeros((n, 3)))
+    assert traj.pose[-1, 3] == pytest.approx(-np.arcsin(CW2.sway.gain / GRAVITY_M_S2), rel=1e-6)
+    np.testing.assert_allclose(traj.intended_specific_force_body()[-1, 1], CW2.sway.gain,
+                               rtol=2e-3)
 
 
 def test_heave_step_washes_out():
@@ -131,12 +142,13 @@ def test_tilt_rate_limiter_does_not_wind_up():
     f = np.tile(REST, (n, 1))
     f[:400, 0] = 4.0
     traj = ClassicalWashout(CW2, dt).run(f, np.zeros((n, 3)))
-    lp = tilt_transfer_function(CW2.tilt)
-    discrete = control.sample_system(lp, dt, method="tustin",
-                                     prewarp_frequency=CW2.tilt.omega_lp_rad_s)
+    tilt_params = CW2.tilt_pitch
+    discrete = control.sample_system(tilt_transfer_function(tilt_params), dt, method="tustin",
+                                     prewarp_frequency=tilt_params.omega_lp_rad_s)
     cmd = control.forced_response(discrete, U=CW2.surge.gain * f[:, 0] / GRAVITY_M_S2).outputs
-    cmd = np.arcsin(np.clip(cmd, -np.sin(CW2.tilt.tilt_limit_rad), np.sin(CW2.tilt.tilt_limit_rad)))
-    tilt, step = np.zeros(n), CW2.tilt.tilt_rate_limit_rad_s * dt
+    limit = np.sin(tilt_params.tilt_limit_rad)
+    cmd = np.arcsin(np.clip(cmd, -limit, limit))
+    tilt, step = np.zeros(n), tilt_params.tilt_rate_limit_rad_s * dt
     prev = 0.0
     for k in range(n):
         prev = tilt[k] = prev + np.clip(cmd[k] - prev, -step, step)

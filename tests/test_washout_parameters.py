@@ -25,8 +25,8 @@ def test_cw2_is_the_simona_set():
     assert [c.omega_b_rad_s for c in p.translational] == [0.0, 0.0, 0.2]
     assert [c.omega_hp_rad_s for c in p.rotational] == [1.0, 0.8, 1.0]
     assert [c.gain for c in p.translational] == [0.6, 0.6, 0.5]
-    assert p.tilt.omega_lp_rad_s == 2.0
-    assert p.tilt.tilt_rate_limit_rad_s == pytest.approx(3.0 * 3.141592653589793 / 180)
+    assert p.tilt_pitch.omega_lp_rad_s == 2.0
+    assert p.tilt_pitch.tilt_rate_limit_rad_s == pytest.approx(3.0 * 3.141592653589793 / 180)
 
 
 @pytest.mark.parametrize("suffix", [".json", ".toml"])

@@ -4,13 +4,14 @@ Structure (Reid & Nahon 1985, UTIAS report 307; the paper's Figs 5 and 6):
 
 - **Translational**, per inertial axis: the specific-force deviation from rest
   is scaled by kf and limited; the scaled specific force is rotated into
-  inertial axes with the *platform* attitude and gravity is added back,
+  inertial axes with the *platform* attitude of the same sample and gravity
+  is added back,
   a = R(β_s)·f_s + g (g_NED = (0, 0, 9.80665) m/s²), so the acceleration
   already produced by tilting (g sin θ) is not commanded twice; then a
   2nd-order high-pass s²/(s² + 2ζωs + ω²), a 1st-order high-pass s/(s + ω_b)
   and double integration give position, velocity and acceleration.
 - **Rotational**: body rates scaled by kω are turned into Euler-angle rates
-  with the platform attitude (3-2-1 kinematics), high-passed by
+  with the platform attitude of the previous sample (3-2-1 kinematics), high-passed by
   s²/(s² + 2ζωs + ω²) and integrated into angles.
 - **Tilt coordination**: the scaled f_x/g and −f_y/g are low-passed by
   ω²/(s² + 2ζωs + ω²), turned into pitch and roll by arcsin (limited to the
@@ -119,7 +120,7 @@ def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, n
         (translational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.translational
     ] + [
         (rotational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.rotational
-    ] + [([tilt_transfer_function(params.tilt)], params.tilt.omega_lp_rad_s)] * 2
+    ] + [([tilt_transfer_function(tilt)], tilt.omega_lp_rad_s) for tilt in params.tilt]
     a = np.zeros((_N_CHANNELS, _N_STATES, _N_STATES))
     b = np.zeros((_N_CHANNELS, _N_STATES))
     c = np.zeros((_N_CHANNELS, 3, _N_STATES))
@@ -153,7 +154,8 @@ def _block(i, u, a, b, c, d, x, y):
 def _washout_kernel(f, w, a, b, c, d, p, x, m, pose, vel, acc):
     """Run the classical washout over the samples of f, w (N, 3).
 
-    p: [kf(3), limit(3), kω(3), tilt rate limit·dt, sin(tilt limit), dt, g];
+    p: [kf(3), limit(3), kω(3), tilt rate limit·dt, sin(tilt limit) (pitch), dt, g,
+    tilt rate limit·dt, sin(tilt limit) (roll)];
     x (8, 3) block states; m: [φ, θ, ψ, tilt θ, tilt φ, φ̇, θ̇, ψ̇] of the last sample.
     Returns -1, the index of the first non-finite input sample, or N + k when
     sample k's output would not be finite.
@@ -166,29 +168,17 @@ def _washout_kernel(f, w, a, b, c, d, p, x, m, pose, vel, acc):
     g, dt = p[12], p[11]
     y = np.empty(3)
     for k in range(n):
-        cph, sph = np.cos(m[0]), np.sin(m[0])
-        cth, sth = np.cos(m[1]), np.sin(m[1])
-        cps, sps = np.cos(m[2]), np.sin(m[2])
         fs0 = _clip(p[0] * f[k, 0], p[3])
         fs1 = _clip(p[1] * f[k, 1], p[4])
         fs2 = _clip(p[2] * (f[k, 2] + g), p[5]) - g
-        # a = R(β_s) f_s + g_NED, R body→NED for 3-2-1 Euler angles.
-        a_in = (
-            cth * cps * fs0 + (sph * sth * cps - cph * sps) * fs1
-            + (cph * sth * cps + sph * sps) * fs2,
-            cth * sps * fs0 + (sph * sth * sps + cph * cps) * fs1
-            + (cph * sth * sps - sph * cps) * fs2,
-            -sth * fs0 + sph * cth * fs1 + cph * cth * fs2 + g,
-        )
-        for i in range(3):
-            _block(i, a_in[i], a, b, c, d, x, y)
-            pose[k, i], vel[k, i], acc[k, i] = y[0], y[1], y[2]
         # Tilt coordination: low-pass, arcsin with tilt limit, rate limit (no wind-up).
         _block(6, fs0 / g, a, b, c, d, x, y)
         tilt_theta = m[3] + _clip(np.arcsin(_clip(y[0], p[10])) - m[3], p[9])
         _block(7, -fs1 / g, a, b, c, d, x, y)
-        tilt_phi = m[4] + _clip(np.arcsin(_clip(y[0], p[10])) - m[4], p[9])
-        # Rotational: body rates → Euler rates (platform attitude) → high-pass.
+        tilt_phi = m[4] + _clip(np.arcsin(_clip(y[0], p[14])) - m[4], p[13])
+        # Rotational: body rates → Euler rates (last platform attitude) → high-pass.
+        sph, cph = np.sin(m[0]), np.cos(m[0])
+        sth, cth = np.sin(m[1]), np.cos(m[1])
         wp, wq, wr = p[6] * w[k, 0], p[7] * w[k, 1], p[8] * w[k, 2]
         euler = (
             wp + sth / cth * (wq * sph + wr * cph),
@@ -205,6 +195,21 @@ def _washout_kernel(f, w, a, b, c, d, p, x, m, pose, vel, acc):
             acc[k, 3 + i] = (rate - m[5 + i]) / dt
             m[i], m[5 + i] = angle, rate
         m[3], m[4] = tilt_theta, tilt_phi
+        # Translational, in inertial axes with this sample's platform attitude, so the
+        # tilt's own g·sin θ is not commanded again: a = R(β_s) f_s + g_NED (3-2-1).
+        cph, sph = np.cos(m[0]), np.sin(m[0])
+        cth, sth = np.cos(m[1]), np.sin(m[1])
+        cps, sps = np.cos(m[2]), np.sin(m[2])
+        a_in = (
+            cth * cps * fs0 + (sph * sth * cps - cph * sps) * fs1
+            + (cph * sth * cps + sph * sps) * fs2,
+            cth * sps * fs0 + (sph * sth * sps + cph * cps) * fs1
+            + (cph * sth * sps - sph * cps) * fs2,
+            -sth * fs0 + sph * cth * fs1 + cph * cth * fs2 + g,
+        )
+        for i in range(3):
+            _block(i, a_in[i], a, b, c, d, x, y)
+            pose[k, i], vel[k, i], acc[k, i] = y[0], y[1], y[2]
         for j in range(6):
             if not (np.isfinite(pose[k, j]) and np.isfinite(vel[k, j])
                     and np.isfinite(acc[k, j])):
@@ -235,13 +240,13 @@ class ClassicalWashout:
         self.params = params
         self.dt_s = require_positive("dt_s", dt_s, error=WashoutInputError)
         self._coefficients = discrete_coefficients(params, self.dt_s)
-        tilt = params.tilt
+        pitch, roll = params.tilt
         self._scalars = np.array(
             [ch.gain for ch in params.translational]
             + [ch.specific_force_limit_m_s2 for ch in params.translational]
             + [ch.gain for ch in params.rotational]
-            + [tilt.tilt_rate_limit_rad_s * self.dt_s, np.sin(tilt.tilt_limit_rad), self.dt_s,
-               GRAVITY_M_S2]
+            + [pitch.tilt_rate_limit_rad_s * self.dt_s, np.sin(pitch.tilt_limit_rad), self.dt_s,
+               GRAVITY_M_S2, roll.tilt_rate_limit_rad_s * self.dt_s, np.sin(roll.tilt_limit_rad)]
         )
         self._f1, self._w1 = np.zeros((1, 3)), np.zeros((1, 3))
         self._out1 = np.zeros((3, 1, 6))

@@ -168,7 +168,10 @@ class WashoutParameters:
         What the set is and where its numbers come from.
     surge, sway, heave : TranslationalChannel
     roll, pitch, yaw : RotationalChannel
-    tilt : TiltCoordination
+    tilt_pitch : TiltCoordination
+        Pitch tilt from the longitudinal specific force f_x.
+    tilt_roll : TiltCoordination
+        Roll tilt from the lateral specific force f_y.
     """
 
     name: str
@@ -179,7 +182,8 @@ class WashoutParameters:
     roll: RotationalChannel
     pitch: RotationalChannel
     yaw: RotationalChannel
-    tilt: TiltCoordination
+    tilt_pitch: TiltCoordination
+    tilt_roll: TiltCoordination
 
     @property
     def translational(self) -> tuple[TranslationalChannel, ...]:
@@ -190,6 +194,11 @@ class WashoutParameters:
     def rotational(self) -> tuple[RotationalChannel, ...]:
         """Roll, pitch, yaw channels (φ, θ, ψ order)."""
         return (self.roll, self.pitch, self.yaw)
+
+    @property
+    def tilt(self) -> tuple[TiltCoordination, TiltCoordination]:
+        """Tilt coordination of pitch (from f_x) and roll (from f_y)."""
+        return (self.tilt_pitch, self.tilt_roll)
 
 
 def load_washout_parameters(path: str | os.PathLike[str] | None = None) -> WashoutParameters:
