@@ -34,7 +34,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from pilot.aircraft import Aircraft, require_axis, require_task
-from pilot.pilot_model import PilotModel, PilotWeights
+from pilot.pilot_model import PilotModel, PilotParameterError, PilotWeights
+from pilot.validation import require_range
 
 __all__ = [
     "LoopMetrics",
@@ -119,8 +120,15 @@ class _Loop:
             self.delay = np.ones_like(s)
             self.felt = np.ones_like(s)
         else:
-            self.delay = np.exp(-s * float(cueing.simulation_delay_s))
+            delay_s = require_range("cueing.simulation_delay_s", cueing.simulation_delay_s,
+                                    0.0, 1.0, error=PilotParameterError)
+            self.delay = np.exp(-s * delay_s)
             self.felt = np.asarray(cueing.attitude_response(axis, self.omega), dtype=complex)
+            if self.felt.shape != self.omega.shape or not np.all(np.isfinite(self.felt)):
+                raise PilotParameterError(
+                    f"cueing.attitude_response must give {self.omega.size} finite values "
+                    f"(got shape {self.felt.shape})"
+                )
         # Channels from the displayed attitude: visual att, visual rate, canals (felt).
         self.channels = np.stack([ch["att"], ch["rate"], ch["scc"] * self.felt], axis=-1)
         self.hi = ch["Hi"]

@@ -114,3 +114,13 @@ def test_margins_agree_with_python_control(flyer, row):
     metrics = evaluate_loop(flyer, row.axis, row.task, row.weights)
     assert_allclose(metrics.crossover_rad_s, wgc[i], rtol=1e-3)
     assert_allclose(metrics.phase_margin_deg, pm[i], atol=0.1)
+
+
+@pytest.mark.parametrize(("cueing", "match"), [
+    (_PureDelay(-0.1), "simulation_delay_s"),
+    (type("Short", (_PureDelay,), {"attitude_response": lambda self, axis, w: np.ones(2)})(0.0),
+     "attitude_response"),
+])
+def test_bad_cueing_is_named(flyer, cueing, match):
+    with pytest.raises(PilotParameterError, match=match):
+        evaluate_loop(flyer, "roll", "disturbance", PilotWeights(1.0, 0.0, 0.0), cueing=cueing)
