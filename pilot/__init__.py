@@ -14,8 +14,12 @@ _LAZY = {
     "Adaptation": "pilot.adaptation",
     "Aircraft": "pilot.aircraft",
     "AircraftError": "pilot.aircraft",
+    "FlightGenerationError": "pilot.flight_generation",
+    "FlightSetup": "pilot.flight_generation",
     "GENERIC_PILOT": "pilot.pilot_model",
     "LoopMetrics": "pilot.loop",
+    "Maneuver": "pilot.flight_generation",
+    "ManeuverSet": "pilot.flight_generation",
     "MotionCueing": "pilot.loop",
     "Multisine": "pilot.multisine",
     "PaperRow": "pilot.paper_table",
@@ -27,9 +31,15 @@ _LAZY = {
     "WRIGHT_FLYER_PILOT": "pilot.pilot_model",
     "adapt_weights": "pilot.adaptation",
     "evaluate_loop": "pilot.loop",
+    "fly_maneuver": "pilot.flight_generation",
+    "generate_flights": "pilot.flight_generation",
     "load_aircraft": "pilot.aircraft",
+    "load_maneuvers": "pilot.flight_generation",
+    "paper_row": "pilot.paper_table",
     "paper_table1": "pilot.paper_table",
     "pilot_response": "pilot.loop",
+    "pilot_table": "pilot.table",
+    "real_flight_table": "pilot.table",
 }
 
 
