@@ -1,0 +1,318 @@
+"""Optimisation of the hexapod attachment points to fit the envelope (paper: Fig. 13).
+
+The design variables are those of the double-concentric, non-coplanar layout
+(:func:`models.geometry.concentric_joints`, Fig. 8): fore and aft circle radii
+of the lower and upper joint pairs, the spacing angle within each pair, the
+height of the fore lower joints above the aft ones, the neutral height, and
+where the neutral pose sits in the stroke (the actuator cut length follows:
+L_min = mean neutral leg length − fraction · stroke). The stroke is fixed
+(the paper keeps 20 cm), or with ``stroke_m=None`` it is a variable too and
+the smallest stroke with k ≥ 1 is sought (designed to the requirement); then
+all lengths of the layout scale with the stroke.
+
+The optimiser is :func:`scipy.optimize.differential_evolution` (seeded,
+bounded, started from the template's own layout). The energy is −k
+(:func:`models.workspace.workspace_objective`) plus penalties for the rigid-body
+checks of :func:`envelope_load_check`: actuator forces and velocities within
+their ratings at the extreme poses of the (scaled) envelope under gravity plus
+the envelope's peak accelerations, one DOF at a time. Leg length, joint angle,
+interference and conditioning limits are part of the workspace itself.
+Because the problem has many local minima (paper), the few best designs that
+differ by at least ``distinct_distance`` (in bound-normalised variables) are
+reported.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+from models.geometry import GeometryError, HexapodGeometry, concentric_joints
+from models.kinematics import jacobian, leg_forces
+from models.workspace import ObjectiveResult, workspace_objective
+from pilot.progress import Progress
+from washout.envelope import MotionEnvelope
+
+__all__ = [
+    "DESIGN_VARIABLES",
+    "Design",
+    "OptimisationResult",
+    "envelope_load_check",
+    "layout_geometry",
+    "layout_variables",
+    "optimise_geometry",
+]
+
+#: Layout variables with their bounds for a 20 cm stroke base ([m] or [rad]; lengths
+#: scale with stroke / 0.2 m when the stroke is optimised too).
+DESIGN_VARIABLES: dict[str, tuple[float, float]] = {
+    "base_radius_fore_m": (0.40, 1.10),
+    "base_radius_aft_m": (0.40, 1.10),
+    "platform_radius_fore_m": (0.25, 0.80),
+    "platform_radius_aft_m": (0.25, 0.80),
+    "base_pair_spacing_fore_rad": (0.10, 1.00),
+    "base_pair_spacing_aft_rad": (0.10, 1.00),
+    "platform_pair_spacing_fore_rad": (0.15, 1.20),
+    "platform_pair_spacing_aft_rad": (0.15, 1.20),
+    "base_height_fore_m": (-0.30, 0.30),
+    "neutral_height_m": (0.35, 1.00),
+    "neutral_stroke_fraction": (0.15, 0.85),
+}
+_LENGTHS = np.array([name.endswith("_m") for name in DESIGN_VARIABLES])
+REFERENCE_STROKE_M = 0.2
+STROKE_BOUNDS_M = (0.1, 3.0)
+#: Penalty per unit of rating exceeded (force or velocity ratio − 1).
+RATING_PENALTY = 10.0
+
+
+def layout_geometry(template: HexapodGeometry, variables: np.ndarray,
+                    stroke_m: float) -> HexapodGeometry:
+    """The template with the layout ``variables`` (DESIGN_VARIABLES order) and stroke.
+
+    Raises :class:`GeometryError` if the layout is not a valid geometry.
+    """
+    v = np.asarray(variables, dtype=float).copy()
+    v[_LENGTHS] *= stroke_m / REFERENCE_STROKE_M
+    base, platform = concentric_joints(
+        (v[0], v[1]), (v[2], v[3]), (v[4], v[5]), (v[6], v[7]), (v[8], 0.0)
+    )
+    offset = np.array([0.0, 0.0, -v[9]])
+    lengths = np.linalg.norm(np.asarray(platform) + offset - np.asarray(base), axis=1)
+    lmin = float(np.mean(lengths) - v[10] * stroke_m)
+    if lmin <= 0.0:
+        raise GeometryError(f"leg_min_length_m must be > 0 (got {lmin:g})")
+    return template.replace(
+        base_joints_m=base, platform_joints_m=platform, neutral_height_m=float(v[9]),
+        leg_min_length_m=lmin, leg_max_length_m=lmin + stroke_m, symmetric_xz=True,
+    )
+
+
+def layout_variables(geometry: HexapodGeometry) -> np.ndarray:
+    """The DESIGN_VARIABLES of a concentric-layout geometry.
+
+    Lengths are normalised to the 0.2 m reference stroke (metres for a 20 cm
+    stroke), as :func:`layout_geometry` expects. Raises :class:`GeometryError`
+    if the geometry is not such a layout with the aft lower joints at z = 0.
+    """
+    b, p = geometry.base_joints, geometry.platform_joints
+    radius = np.hypot(b[:, 0], b[:, 1])
+    top_radius = np.hypot(p[:, 0], p[:, 1])
+    azimuth = np.arctan2(b[:, 1], b[:, 0])
+    top_azimuth = np.arctan2(p[:, 1], p[:, 0])
+    stroke = geometry.stroke_m
+    metres = np.array([
+        radius[0], radius[2], top_radius[0], top_radius[1],
+        azimuth[1] - azimuth[0], (azimuth[3] - azimuth[2]) % (2 * math.pi),
+        top_azimuth[0] - top_azimuth[5], top_azimuth[2] - top_azimuth[1],
+        b[2, 2] - b[0, 2], geometry.neutral_height_m,
+        (np.mean(geometry.neutral_leg_lengths_m) - geometry.leg_min_length_m) / stroke,
+    ])
+    normalised = metres * np.where(_LENGTHS, REFERENCE_STROKE_M / stroke, 1.0)
+    try:
+        rebuilt = layout_geometry(geometry, normalised, stroke)
+    except GeometryError:
+        rebuilt = None
+    if rebuilt is None or not (
+        np.allclose(rebuilt.base_joints, b, atol=1e-6)
+        and np.allclose(rebuilt.platform_joints, p, atol=1e-6)
+    ):
+        raise GeometryError(
+            "base_joints_m/platform_joints_m are not a concentric layout with the aft lower "
+            "joints at z = 0 (models.geometry.concentric_joints); cannot optimise from it"
+        )
+    return normalised
+
+
+def envelope_load_check(
+    geometry: HexapodGeometry, envelope: MotionEnvelope, scale: float = 1.0
+) -> tuple[float, float]:
+    """Largest actuator force and velocity as fractions of their ratings.
+
+    Evaluated at the centre and the 12 axis extremes c ± scale·a_i of the
+    envelope, each at rest (gravity), with each DOF's peak acceleration
+    (± max_acceleration, one DOF at a time, rigid body, zero rates) and each
+    DOF's peak velocity (± max_velocity, one at a time, L̇ = J·q̇).
+
+    Returns
+    -------
+    force_ratio, velocity_ratio : float
+        max |f| / actuator_force_rating_n and max |L̇| / actuator_velocity_rating_m_s.
+    """
+    centre, axes = envelope.center_array, envelope.semi_axes_array
+    steps = np.vstack([np.zeros(6), np.diag(axes), -np.diag(axes)]) * scale
+    poses = centre + steps
+    cases = np.vstack([np.zeros(6), np.diag(envelope.max_acceleration),
+                       -np.diag(envelope.max_acceleration)])
+    rep_poses = np.repeat(poses, len(cases), axis=0)
+    rep_acc = np.tile(cases, (len(poses), 1))
+    forces = leg_forces(geometry, rep_poses, pose_accelerations=rep_acc)
+    rates = np.einsum("nij,j->nij", jacobian(geometry, poses), np.asarray(envelope.max_velocity))
+    return (float(np.max(np.abs(forces))) / geometry.actuator_force_rating_n,
+            float(np.max(np.abs(rates))) / geometry.actuator_velocity_rating_m_s)
+
+
+@dataclass(frozen=True)
+class Design:
+    """One optimised design.
+
+    Attributes
+    ----------
+    geometry : HexapodGeometry
+    objective : ObjectiveResult
+        Full-resolution objective evaluation.
+    force_ratio, velocity_ratio : float
+        From :func:`envelope_load_check` at scale min(k, 1).
+    variables : dict
+        The DESIGN_VARIABLES values (lengths in metres at this stroke).
+    """
+
+    geometry: HexapodGeometry
+    objective: ObjectiveResult
+    force_ratio: float
+    velocity_ratio: float
+    variables: dict[str, float]
+
+    def to_mapping(self) -> dict[str, object]:
+        """JSON layout of the figures (the geometry itself is saved separately)."""
+        return {
+            **self.objective.to_mapping(),
+            "stroke_m": self.geometry.stroke_m,
+            "force_ratio": self.force_ratio,
+            "velocity_ratio": self.velocity_ratio,
+            "variables": self.variables,
+        }
+
+
+@dataclass(frozen=True)
+class OptimisationResult:
+    """Best distinct designs (best first), the evaluation count and the wall time."""
+
+    designs: tuple[Design, ...]
+    evaluations: int
+    time_s: float
+
+
+class _Energy:
+    """Energy of a design vector: −k + rating penalties, or stroke + shortfall (auto)."""
+
+    def __init__(self, template, envelope, stroke_m, directions, refine_iterations):
+        self.template = template
+        self.envelope = envelope
+        self.stroke_m = stroke_m
+        self.directions = directions
+        self.refine_iterations = refine_iterations
+        self.history: list[tuple[np.ndarray, float]] = []
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, float]:
+        if self.stroke_m is None:
+            return x[:-1], float(x[-1])
+        return x, self.stroke_m
+
+    def __call__(self, x: np.ndarray) -> float:
+        variables, stroke = self.split(x)
+        try:
+            geometry = layout_geometry(self.template, variables, stroke)
+        except GeometryError:
+            energy = 10.0
+        else:
+            k = workspace_objective(geometry, self.envelope, directions=self.directions,
+                                    refine_iterations=self.refine_iterations,
+                                    k_max=4.0).objective
+            force, velocity = envelope_load_check(geometry, self.envelope, min(k, 1.0))
+            penalty = RATING_PENALTY * (max(force - 1.0, 0.0) + max(velocity - 1.0, 0.0))
+            if self.stroke_m is None:
+                energy = stroke + 10.0 * max(1.0 - k, 0.0) + penalty
+            else:
+                energy = -k + penalty
+        self.history.append((np.array(x), energy))
+        return energy
+
+
+def optimise_geometry(
+    template: HexapodGeometry,
+    envelope: MotionEnvelope,
+    *,
+    stroke_m: float | None = REFERENCE_STROKE_M,
+    max_iterations: int = 60,
+    population_size: int = 10,
+    seed: int = 0,
+    workers: int = 1,
+    designs: int = 3,
+    distinct_distance: float = 0.15,
+    directions: int = 768,
+    refine_iterations: int = 1,
+    progress: bool = False,
+) -> OptimisationResult:
+    """Optimise the attachment points (and optionally the stroke) for the envelope.
+
+    Parameters
+    ----------
+    template : HexapodGeometry
+        Supplies the actuator, payload and limits; its layout seeds the search
+        (it must be a concentric layout, see :func:`layout_variables`).
+    envelope : MotionEnvelope
+    stroke_m : float or None
+        Fixed stroke [m]; None optimises the stroke for k ≥ 1 (``--stroke auto``).
+    max_iterations, population_size, seed, workers
+        Passed to :func:`scipy.optimize.differential_evolution` (``maxiter``,
+        ``popsize``, ``seed``, ``workers``).
+    designs : int
+        Number of distinct best designs to return.
+    distinct_distance : float
+        Smallest distance between returned designs in variables scaled to [0, 1].
+    directions, refine_iterations : int
+        Ray count and refinement of the objective during the search; the
+        returned designs are re-evaluated at full resolution.
+    """
+    start_time = time.perf_counter()
+    bounds = list(DESIGN_VARIABLES.values())
+    start = layout_variables(template)
+    if stroke_m is None:
+        bounds.append(STROKE_BOUNDS_M)
+        start = np.append(start, min(max(template.stroke_m, STROKE_BOUNDS_M[0]),
+                                     STROKE_BOUNDS_M[1]))
+    low, high = np.array(bounds).T
+    start = np.clip(start, low, high)
+    energy = _Energy(template, envelope, stroke_m, directions, refine_iterations)
+    meter = Progress("hexapod optimize", max_iterations, enabled=progress)
+
+    def report(intermediate_result) -> None:
+        meter.advance(f"best energy {intermediate_result.fun:.4f}")
+
+    result = differential_evolution(
+        energy, bounds, maxiter=max_iterations, popsize=population_size, seed=seed,
+        x0=start, init="sobol", polish=False, tol=1e-4, mutation=(0.5, 1.0),
+        recombination=0.7, workers=workers, updating="deferred" if workers != 1 else "immediate",
+        callback=report,
+    )
+    if energy.history:
+        points = np.array([x for x, _ in energy.history])
+        energies = np.array([e for _, e in energy.history])
+    else:  # parallel workers evaluate copies of ``energy``
+        points, energies = result.population, result.population_energies
+    chosen: list[np.ndarray] = []
+    for index in np.argsort(energies, kind="stable"):
+        if energies[index] >= 10.0 or len(chosen) == designs:
+            break
+        unit = (points[index] - low) / (high - low)
+        if all(np.linalg.norm(unit - (c - low) / (high - low)) >= distinct_distance
+               for c in chosen):
+            chosen.append(points[index])
+    found = []
+    for x in chosen:
+        variables, stroke = energy.split(x)
+        geometry = layout_geometry(template, variables, stroke)
+        objective = workspace_objective(geometry, envelope)
+        force, velocity = envelope_load_check(geometry, envelope, min(objective.objective, 1.0))
+        scaled = variables * np.where(_LENGTHS, stroke / REFERENCE_STROKE_M, 1.0)
+        found.append(Design(geometry, objective, force, velocity,
+                            dict(zip(DESIGN_VARIABLES, map(float, scaled), strict=True))))
+    if stroke_m is None:
+        found.sort(key=lambda d: (d.objective.objective < 1.0, d.geometry.stroke_m))
+    else:
+        found.sort(key=lambda d: -d.objective.objective)
+    return OptimisationResult(tuple(found), int(result.nfev), time.perf_counter() - start_time)
