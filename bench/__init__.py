@@ -1,3 +1,30 @@
-"""Stage 5: the MuJoCo test bench, fault scenarios, and the integrated design."""
+"""Stage 5: the MuJoCo test bench, fault scenarios, and the integrated design.
 
-__all__: list[str] = []
+Names are imported on first use (PEP 562), so that ``cuebench --help``, whose
+entry point lives in this package, does not pay for importing MuJoCo.
+"""
+
+import importlib
+
+#: Public name → defining module.
+_EXPORTS = {
+    "BenchEvent": "bench.physics",
+    "BenchLog": "bench.bench_log",
+    "BenchPhysics": "bench.physics",
+    "BenchRecorder": "bench.bench_log",
+    "Hook": "bench.scenario",
+    "Scenario": "bench.scenario",
+    "TrajectoryDriver": "bench.trajectory_driver",
+    "VerifyLimits": "bench.verify",
+    "trajectory_from_flight": "bench.verify",
+    "verify_trajectory": "bench.verify",
+    "write_recording": "bench.rerun_log",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'bench' has no attribute {name!r}")

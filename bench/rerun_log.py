@@ -35,6 +35,8 @@ __all__ = [
     "APPLICATION_ID",
     "RecordingError",
     "bench_blueprint",
+    "read_events",
+    "read_scalar_series",
     "recording_summary",
     "write_recording",
 ]
@@ -165,19 +167,51 @@ def write_recording(
     return target
 
 
-def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, object]]:
-    """Entities of a recording with their row count and columns (no viewer needed)."""
+def _store(path: str | os.PathLike[str]):
     from rerun.chunk import RrdReader
 
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"{path}: recording not found")
     try:
-        store = RrdReader(path).store()
+        return RrdReader(path).store()
     except (RuntimeError, ValueError, OSError) as err:
         raise RecordingError(f"{path}: not a complete rerun recording ({err})") from None
-    summary: dict[str, dict[str, object]] = {}
+
+
+def _rows(store, entity: str, column: str) -> tuple[np.ndarray, list]:
+    """Times [s] and values of one component column of ``entity``, in time order."""
+    times, values = [], []
     for chunk in store.stream():
+        if chunk.entity_path != entity or chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        if column not in batch.schema.names:
+            continue
+        stamps = batch.column(batch.schema.names.index(TIMELINE)).cast("int64").to_numpy()
+        times.extend((1e-9 * stamps).tolist())
+        values.extend(batch.column(batch.schema.names.index(column)).to_pylist())
+    order = np.argsort(times, kind="stable")
+    return np.asarray(times)[order], [values[i] for i in order]
+
+
+def read_scalar_series(path: str | os.PathLike[str], entity: str) -> tuple[np.ndarray, np.ndarray]:
+    """Times (M,) [s] and values (M, k) of a scalar series in a recording."""
+    times, values = _rows(_store(path), entity, "Scalars:scalars")
+    return times, np.array(values, dtype=float).reshape(len(values), -1)
+
+
+def read_events(path: str | os.PathLike[str]) -> list[tuple[float, str]]:
+    """The ``events`` text log of a recording: (time [s], text), in time order."""
+    times, texts = _rows(_store(path), "/events", "TextLog:text")
+    return [(float(t), text[0] if isinstance(text, list) else text)
+            for t, text in zip(times, texts, strict=True)]
+
+
+def recording_summary(path: str | os.PathLike[str]) -> dict[str, dict[str, object]]:
+    """Entities of a recording with their row count and whether static (no viewer needed)."""
+    summary: dict[str, dict[str, object]] = {}
+    for chunk in _store(path).stream():
         entry = summary.setdefault(chunk.entity_path, {"rows": 0, "static": chunk.is_static})
         entry["rows"] = int(entry["rows"]) + chunk.num_rows
     return dict(sorted(summary.items()))

@@ -1,11 +1,135 @@
-"""Command-line commands of this stage (see ``bench.cli``)."""
+"""Commands of this stage (see ``bench.cli``): ``cuebench verify`` and ``cuebench inspect``.
+
+* ``verify [--geometry G] (--trajectory T | --flight F [--params P]) [--rrd OUT.rrd] [--json]``:
+  run the MuJoCo bench along a washout trajectory CSV, or along the washout of a flight
+  file (flight → washout → bench); print the checks (or the JSON summary). Exit status 0
+  when every check passes, 1 when one fails, 2 on bad input.
+* ``inspect OUT.rrd [--summary]``: open the recording in the rerun viewer when there is a
+  display, else (or with ``--summary``) print its entities and events.
+
+``--geometry`` is a geometry file or the name of a shipped one (``baseline``,
+``wright_flyer_optimised``); the default is the baseline.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
 
-__all__ = ["register"]
+__all__ = ["register", "resolve_geometry_path"]
+
+
+def resolve_geometry_path(value: str | None) -> Path:
+    """A geometry file path from ``--geometry`` (a path, or a shipped geometry's name)."""
+    from models.geometry import BASELINE_PATH
+    from pilot.validation import InputError
+
+    if value is None:
+        return BASELINE_PATH
+    path = Path(value)
+    if not path.suffix:
+        shipped = BASELINE_PATH.with_name(f"{value}.json")
+        if shipped.exists():
+            return shipped
+        known = ", ".join(sorted(p.stem for p in BASELINE_PATH.parent.glob("*.json")))
+        raise InputError(f"--geometry: no shipped geometry named {value!r} "
+                         f"(and no file suffix); shipped: {known}")
+    return path
+
+
+def _format_value(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_format_value(v) for v in value) + "]"
+    return str(value)
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from bench.verify import trajectory_from_flight, verify_trajectory
+    from models.geometry import load_geometry
+    from pilot.validation import InputError
+
+    if args.params is not None and args.flight is None:
+        raise InputError("--params applies only with --flight")
+    geometry = load_geometry(resolve_geometry_path(args.geometry))
+    if args.flight is not None:
+        from pilot.flight_file import read_flight_file
+        from washout.washout_parameters import load_washout_parameters
+
+        params = load_washout_parameters(args.params) if args.params is not None else None
+        trajectory = trajectory_from_flight(read_flight_file(args.flight), params)
+    else:
+        from washout.simulator_trajectory import read_trajectory_csv
+
+        trajectory = read_trajectory_csv(args.trajectory)
+    result = verify_trajectory(geometry, trajectory, rrd_path=args.rrd, progress=not args.json)
+    summary = result.summary
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        peaks = summary["peaks"]
+        print(f"bench run: {summary['duration_s']:.2f} s, timestep {summary['timestep_s']:g} s")
+        print(f"  peak leg force {peaks['leg_force_n']:.0f} N, legs "
+              f"{peaks['leg_length_min_m']:.4f}–{peaks['leg_length_max_m']:.4f} m, "
+              f"closure gap {1e3 * peaks['constraint_violation_m']:.3f} mm")
+        cues = summary["specific_force"]
+        print(f"  specific force at the head: correlation {_format_value(cues['correlation'])}, "
+              f"rms error {cues['rms_error']:.3g} m/s²")
+        for name, check in summary["checks"].items():
+            verdict = "PASS" if check["passed"] else "FAIL"
+            print(f"  {verdict}  {name:28s} {_format_value(check['value'])} "
+                  f"(limit {_format_value(check['limit'])} {check['unit']})")
+        if args.rrd is not None:
+            print(f"recording: {args.rrd}")
+    return 0 if result.passed else 1
+
+
+def _has_display() -> bool:
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _inspect(args: argparse.Namespace) -> int:
+    from bench.rerun_log import read_events, recording_summary
+
+    summary = recording_summary(args.recording)   # also checks the file is complete
+    viewer = shutil.which("rerun")
+    if not args.summary and _has_display() and viewer is not None:
+        subprocess.Popen([viewer, str(args.recording)])
+        return 0
+    print(f"{args.recording}: {len(summary)} entities")
+    for entity, entry in summary.items():
+        kind = "static" if entry["static"] else f"{entry['rows']} rows"
+        print(f"  {entity:36s} {kind}")
+    events = read_events(args.recording)
+    print(f"events: {len(events)}")
+    for time_s, text in events:
+        print(f"  {time_s:8.3f} s  {text}")
+    return 0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add this stage's commands to the ``cuebench`` parser."""
+    """Add ``verify`` and ``inspect`` to the ``cuebench`` parser."""
+    verify = subparsers.add_parser(
+        "verify", help="run the MuJoCo bench along a washout trajectory or flight and check it",
+        description=__doc__.split("\n\n")[1])
+    verify.add_argument("--geometry", help="geometry file or shipped name (default: baseline)")
+    source = verify.add_mutually_exclusive_group(required=True)
+    source.add_argument("--trajectory", type=Path, help="washout trajectory CSV")
+    source.add_argument("--flight", type=Path, help="flight file (run through the washout)")
+    verify.add_argument("--params", type=Path, help="washout parameter file (with --flight)")
+    verify.add_argument("--rrd", type=Path, help="write the rerun recording here")
+    verify.add_argument("--json", action="store_true", help="print the JSON summary")
+    verify.set_defaults(handler=_verify)
+
+    inspect = subparsers.add_parser("inspect", help="open or summarise a bench recording (.rrd)")
+    inspect.add_argument("recording", type=Path, help="the .rrd file")
+    inspect.add_argument("--summary", action="store_true",
+                         help="print the summary even when a display is available")
+    inspect.set_defaults(handler=_inspect)
+
+

@@ -43,7 +43,7 @@ def synthetic_flight(duration_s: float = 20.0, rate_hz: float = 100.0, seed: int
                             multisine([0.025], [0.4])])
     return FlightRecord(t, force, rate, np.zeros((t.size, 3)),
                         {"aircraft": "synthetic", "maneuver": "multisine",
-                         "sample_rate_hz": rate_hz, "seed": seed, "units": "SI"})
+                         "sample_rate_hz": rate_hz, "seed": seed})
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,73 @@
+"""Tests of ``cuebench verify`` and ``cuebench inspect``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from bench.cli import main
+from pilot.flight_file import write_flight_file
+from tests.test_verify import synthetic_flight
+from washout.simulator_trajectory import SimulatorTrajectory
+
+
+@pytest.fixture(scope="module")
+def trajectory_csv(tmp_path_factory):
+    # Sway and yaw, 1 − cos profiles: starting at rest, with exact derivatives.
+    t = np.linspace(0.0, 2.0, 201)
+    w = np.array([0.0, 2 * np.pi, 0.0, 0.0, 0.0, np.pi])
+    a = np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.03])
+    pose = a * (1 - np.cos(np.outer(t, w)))
+    vel = a * w * np.sin(np.outer(t, w))
+    acc = a * w**2 * np.cos(np.outer(t, w))
+    path = tmp_path_factory.mktemp("verify") / "trajectory.csv"
+    SimulatorTrajectory(t, pose, vel, acc).to_csv(path)
+    return path
+
+
+def test_verify_a_trajectory_prints_json_and_writes_the_recording(trajectory_csv, tmp_path,
+                                                                   capsys) -> None:
+    rrd = tmp_path / "out.rrd"
+    status = main(["verify", "--trajectory", str(trajectory_csv), "--rrd", str(rrd), "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert status == 0 and summary["passed"]
+    assert set(summary["checks"]) == {"forces_within_rating", "legs_within_stroke",
+                                      "leg_tracking", "constraint_violation",
+                                      "specific_force_correlation", "no_warnings", "finite"}
+    assert summary["peaks"]["leg_force_n"] > 0 and rrd.is_file()
+
+
+def test_verify_a_flight_through_the_washout(tmp_path, capsys) -> None:
+    flight = write_flight_file(tmp_path / "flight.csv", synthetic_flight(duration_s=4.0))
+    status = main(["verify", "--flight", str(flight)])
+    out = capsys.readouterr().out
+    assert status == 0
+    assert "PASS  specific_force_correlation" in out
+
+
+def test_inspect_without_a_display_prints_the_summary(trajectory_csv, tmp_path, capsys,
+                                                       monkeypatch) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    rrd = tmp_path / "out.rrd"
+    assert main(["verify", "--trajectory", str(trajectory_csv), "--rrd", str(rrd),
+                 "--json"]) == 0
+    capsys.readouterr()
+    assert main(["inspect", str(rrd)]) == 0
+    out = capsys.readouterr().out
+    assert "/legs/force" in out and "/world/legs" in out and "events: 0" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [(["verify", "--trajectory", "missing.csv"], "missing.csv"),
+     (["verify", "--trajectory", "t.csv", "--geometry", "nowhere"], "no shipped geometry"),
+     (["verify", "--trajectory", "t.csv", "--params", "p.json"], "--params applies only"),
+     (["inspect", "missing.rrd"], "recording not found")],
+)
+def test_bad_input_is_one_line_and_status_2(argv, message, capsys) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
