@@ -109,6 +109,12 @@ def _paper_row(config: DesignConfig, axis: str, task: str, feedback: str) -> dic
     return paper_row(axis, task, feedback).to_dict()
 
 
+def _conditions() -> list[tuple[str, str]]:
+    from pilot.aircraft import AXES, TASKS
+
+    return [(axis, task) for task in TASKS for axis in AXES]
+
+
 def _needed(module: str, name: str) -> Any:
     """``module.name``, or :class:`StageUnavailable` if that library is not there."""
     import importlib
@@ -332,6 +338,142 @@ def _hexapod_stage(context: _Context, directory: Path) -> dict[str, Any]:
     return {"detail": detail, "report": {"hexapod": report}, "figures": figures}
 
 
+def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Stage 7a: every simulator trajectory on the MuJoCo bench with the optimised base."""
+    from models.geometry import load_geometry
+    from washout.simulator_trajectory import SimulatorTrajectory
+
+    verify_trajectory = _needed("bench.verify", "verify_trajectory")
+    geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
+    trajectories = context.upstream["trajectories"]
+    limit = context.config.bench.verify_duration_s
+    names = [row["maneuver"] for row in trajectories.data["trajectories"]]
+    bar = context.progress_bar("verification runs", len(names))
+    rows = []
+    for name, full in zip(names, _trajectories(trajectories), strict=True):
+        keep = full.t_s <= full.t_s[0] + limit
+        trajectory = SimulatorTrajectory(full.t_s[keep], full.pose[keep], full.velocity[keep],
+                                         full.acceleration[keep])
+        rrd = f"{name}.rrd"
+        summary = verify_trajectory(geometry, trajectory, rrd_path=directory / rrd).summary
+        peaks = summary["peaks"]
+        rows.append({
+            "flight": name,
+            "passed": summary["passed"],
+            "duration_s": summary["duration_s"],
+            "peak_leg_force_n": peaks["leg_force_n"],
+            "peak_leg_tracking_error_m": peaks["leg_tracking_error_m"],
+            "constraint_violation_m": peaks["constraint_violation_m"],
+            "specific_force_correlation": summary["specific_force"].get("correlation"),
+            "failed_checks": [k for k, c in summary["checks"].items() if not c["passed"]],
+            "rrd": rrd,
+        })
+        (directory / f"{name}.json").write_text(json.dumps(summary, indent=1), "utf-8")
+        bar.advance(f"{name}: {'pass' if summary['passed'] else 'FAIL'}")
+    passed = sum(row["passed"] for row in rows)
+    return {"detail": f"{passed}/{len(rows)} runs pass", "report": {"verification": rows}}
+
+
+#: Loop metrics compared in the feedback step.
+_FEEDBACK_METRICS = ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "closed_loop_stable")
+
+
+def _feedback_rows(config: DesignConfig, base: Any, measured: Any) -> list[dict[str, Any]]:
+    """Per axis × task: the simulator pilot with a perfect and with the measured motion system."""
+    from pilot.adaptation import adapt_weights
+    from pilot.loop import evaluate_loop
+
+    tolerance = config.feedback
+    rows = []
+    for axis, task in _conditions():
+        adapted = adapt_weights(config.aircraft, axis, task, "visual-motion", cueing=base)
+        perfect = adapted.metrics
+        on_bench = evaluate_loop(config.aircraft, axis, task, adapted.weights, cueing=measured)
+        readapted = adapt_weights(config.aircraft, axis, task, "visual-motion", cueing=measured)
+        margin_change = on_bench.phase_margin_deg - perfect.phase_margin_deg
+        crossover_change = on_bench.crossover_rad_s / perfect.crossover_rad_s - 1.0
+        holds = bool(
+            on_bench.closed_loop_stable
+            and abs(margin_change) <= tolerance.phase_margin_tolerance_deg
+            and abs(crossover_change) <= tolerance.crossover_tolerance
+        )
+        row: dict[str, Any] = {"axis": axis, "task": task, "holds": holds,
+                               "weights": adapted.weights.to_dict()}
+        for label, metrics in (("perfect", perfect), ("bench", on_bench),
+                               ("readapted", readapted.metrics)):
+            row.update({f"{label}_{key}": value for key, value in metrics.to_dict().items()
+                        if key in _FEEDBACK_METRICS})
+        row["readapted_weights"] = readapted.weights.to_dict()
+        rows.append(row)
+    return rows
+
+
+def _feedback_stage(context: _Context, directory: Path) -> dict[str, Any]:
+    """Fig. 1's feedback: the whole-chain OMCT measured on the bench, back in the pilot loop."""
+    import math
+
+    import numpy as np
+
+    from bench.measured_cueing import MeasuredCueing
+    from models.geometry import load_geometry
+    from washout.washout_parameters import load_washout_parameters, save_washout_parameters
+
+    chain_omct = _needed("bench.chain_omct", "chain_omct")
+    plot_chain_omct = _needed("bench.chain_omct", "plot_chain_omct")
+    washout_cueing = _needed("washout.washout_cueing", "WashoutCueing")
+    config = context.config
+    geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
+    params = load_washout_parameters(context.upstream["washout"].path("washout.json"))
+    retune = _optional("washout.tuning", "retune_with_motion_system")
+    axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
+    iterations = []
+    figures = []
+    for iteration in range(config.feedback.max_iterations):
+        omct = chain_omct(
+            geometry, params, config.bench.omct_frequencies_rad_s,
+            amplitude_rad=math.radians(config.bench.omct_amplitude_deg),
+            settle_s=12.0, progress=context.progress,
+        )
+        name = f"omct_chain_{iteration}.png"
+        plot_chain_omct(omct, directory / name,
+                        f"OMCT of '{params.name}': washout alone and on the optimised bench")
+        figures.append(_figure("omct", f"OMCT, whole chain (iteration {iteration})", name,
+                               "Dashed: washout alone; solid: measured on the MuJoCo bench."))
+
+        def complex_response(data: dict) -> np.ndarray:
+            return np.asarray(data["gain"]) * np.exp(1j * np.radians(data["phase_deg"]))
+
+        base = washout_cueing(params, config.washout.simulation_delay_s)
+        measured = MeasuredCueing.from_omct(
+            base, np.asarray(omct["frequencies_rad_s"]),
+            {axes[t]: complex_response(d["chain"]) for t, d in omct["tests"].items()},
+            {axes[t]: complex_response(d["filter"]) for t, d in omct["tests"].items()},
+        )
+        rows = _feedback_rows(config, base, measured)
+        holds = all(row["holds"] for row in rows)
+        iterations.append({"washout": params.name, "holds": holds, "omct": omct, "rows": rows})
+        if holds or retune is None:
+            break
+        params = retune(config.aircraft, params, measured)
+    save_washout_parameters(params, directory / "washout_final.json")
+    holds = iterations[-1]["holds"]
+    if holds:
+        verdict = "the pilot's behaviour holds with the measured motion system"
+    elif retune is None:
+        verdict = "does not hold; washout re-tuning with the motion system is not available"
+    else:
+        verdict = f"does not hold after {len(iterations)} iterations"
+    report = {
+        "holds": holds,
+        "iterations_run": len(iterations),
+        "verdict": verdict,
+        "phase_margin_tolerance_deg": config.feedback.phase_margin_tolerance_deg,
+        "crossover_tolerance": config.feedback.crossover_tolerance,
+        "iterations": iterations,
+    }
+    return {"detail": verdict, "report": {"feedback": report}, "figures": figures}
+
+
 def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
     """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss)."""
     from models.geometry import load_geometry
@@ -356,9 +498,14 @@ def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
     for result in results:
         row = result.to_dict()
         rrd = f"{result.name}.rrd"
-        flat = {"scenario": result.name, "passed": result.passed}
+        # A guarded scenario must pass; an unguarded one must be flagged (exceed a limit).
+        expected = result.passed if result.safety_enabled else bool(result.exceeded)
+        flat = {"scenario": result.name, "passed": expected,
+                "verdict": ("pass" if result.passed else "FAIL") if result.safety_enabled
+                else ("flagged" if result.exceeded else "not flagged"),
+                "failed_checks": ", ".join(k for k, ok in result.checks if not ok)}
         flat.update({k: v for k, v in row.items()
-                     if not isinstance(v, Mapping | list) and k not in ("name",)})
+                     if not isinstance(v, Mapping | list) and k not in ("name", "rrd_path")})
         if (directory / rrd).exists():
             flat["rrd"] = rrd
         rows.append(flat)
@@ -375,7 +522,10 @@ STAGES: tuple[_Stage, ...] = (
     _Stage("trajectories", ("flights", "washout"), lambda config: None, _trajectories_stage),
     _Stage("envelope", ("trajectories",), lambda config: None, _envelope_stage),
     _Stage("hexapod", ("envelope",), _sections("hexapod"), _hexapod_stage),
+    _Stage("verification", ("hexapod", "trajectories"), _sections("bench"), _verification_stage),
     _Stage("faults", ("hexapod", "trajectories"), _sections("faults"), _faults_stage),
+    _Stage("feedback", ("washout", "hexapod"),
+           _sections("aircraft", "washout", "bench", "feedback"), _feedback_stage),
 )
 STAGE_NAMES: tuple[str, ...] = tuple(stage.name for stage in STAGES)
 
