@@ -14,9 +14,45 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "flights", help="flight files (JSBSim flown by the pilot model)"
     )
     commands = flights.add_subparsers(dest="flights_command", required=True, metavar="COMMAND")
+    generate = commands.add_parser(
+        "generate", help="fly the maneuvers in JSBSim with the pilot model; write flight files"
+    )
+    generate.add_argument(
+        "-o",
+        "--output",
+        default="out/flights",
+        metavar="DIR",
+        help="output folder (default: out/flights)",
+    )
+    generate.add_argument("--seed", type=int, default=0, help="turbulence seed (default: 0)")
+    generate.add_argument(
+        "--maneuvers",
+        metavar="FILE",
+        default=None,
+        help="maneuver file (default: pilot/data/maneuvers.toml)",
+    )
+    generate.add_argument(
+        "--only",
+        metavar="NAME",
+        action="append",
+        default=None,
+        help="fly only this maneuver (repeatable)",
+    )
+    generate.set_defaults(handler=_generate)
     check = commands.add_parser("check", help="validate one flight file")
     check.add_argument("file", help="flight file (.csv, optional sidecar .json)")
     check.set_defaults(handler=_check)
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from pilot.flight_generation import generate_flights
+
+    paths = generate_flights(
+        args.output, seed=args.seed, maneuvers=args.only, maneuver_file=args.maneuvers
+    )
+    for path in paths:
+        print(path)
+    return 0
 
 
 def _check(args: argparse.Namespace) -> int:

@@ -21,3 +21,25 @@ def test_check_bad_file_is_one_line_exit_2(tmp_path, capsys):
     assert main(["flights", "check", str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "bad.csv: line 1: missing column(s) psi" in err
+
+
+def test_generate_writes_checked_files(tmp_path, capsys):
+    toml = tmp_path / "m.toml"
+    toml.write_text(
+        '[[maneuvers]]\nname = "hop"\ndescription = "3 s level"\ntask = "disturbance"\n'
+        "duration_s = 3.0\naltitude_m = 6.0\nturbulence_w20_m_s = 1.0\n"
+    )
+    out = tmp_path / "flights"
+    assert (
+        main(["flights", "generate", "-o", str(out), "--seed", "2", "--maneuvers", str(toml)]) == 0
+    )
+    captured = capsys.readouterr()
+    assert captured.out.strip() == str(out / "hop.csv")
+    assert "[flights generate] 1/1 hop" in captured.err
+    assert main(["flights", "check", str(out / "hop.csv")]) == 0
+    assert "ok: 301 samples" in capsys.readouterr().out
+
+
+def test_generate_bad_maneuver_name_exit_2(tmp_path, capsys):
+    assert main(["flights", "generate", "-o", str(tmp_path), "--only", "nope"]) == 2
+    assert "unknown maneuver 'nope'" in capsys.readouterr().err

@@ -1,0 +1,718 @@
+"""Flight files from JSBSim flown by the adapted pilot model (paper: "Realizing the
+Motion-Base Requirements"; the paper's files came from a piloted Liverpool simulation).
+
+The aircraft is JSBSim's ``wrightFlyer1903`` (UIUC data after Culick & Jex 1985),
+flown in the time domain with JSBSim's turbulence on. Each maneuver of
+``pilot/data/maneuvers.toml`` is flown as follows.
+
+1. **Trim.** JSBSim's own trim fails on the Flyer, so the start condition is
+   found with ``scipy.optimize.least_squares``: airspeed, angle of attack and
+   canard command such that u̇ = ẇ = q̇ = 0 in level flight (γ = 0) at full
+   throttle and the start altitude. The loop is closed from t = 0 (the
+   unpiloted Flyer hits the ground within about 3 s).
+2. **Inner loops: the pilot model.** Two :class:`pilot.PilotController` (the
+   descriptive model with its delay and neuromotor lag) close pitch on the
+   canard and roll on wing warp with the rudder interlink. Their weights are
+   ``pilot.adapt_weights(aircraft, axis, task, "visual-motion")``: real flight,
+   visual and motion, for the maneuver's task (tracking maneuvers use the
+   maneuver task, regulation in turbulence the disturbance task). The pilot
+   sees e = θ_c − θ, ė = θ̇_c − θ̇ (Euler rates) and feels the body angular
+   acceleration q̇ (ṗ for roll).
+3. **Outer loop: the pilot's guidance.** A slow altitude-hold loop, well below
+   the attitude crossover, sets the pitch command
+   θ_c = θ_trim + θ_profile(t) + clip(k_h (h_c − h) − k_ḣ ḣ, ±θ_max) so that
+   long files neither climb away nor sink into the ground; the roll command is
+   the maneuver's bank profile.
+
+**Control mapping.** The pilot model's output u is in the units and sign of the
+linear model it was adapted to (paper Eq. 7, rad of canard δc and of warp plus
+rudder wr; positive u gives positive attitude at high frequency). JSBSim's
+Flyer has different control power: the pitch (roll) angular acceleration per
+radian of surface, measured by central differences on JSBSim at the trim point,
+differs from Eq. 7's high-frequency gain b₀ (leading numerator coefficient,
+15.09 rad/s² per rad of canard and 2.87 rad/s² per rad of warp). So the
+command sent to JSBSim is scaled so that the pilot feels the control power it
+was adapted to::
+
+    surface_rad = k · u,  k = b₀(Eq. 7) / (∂ω̇/∂surface)(JSBSim, trim)
+    fcs/elevator-cmd-norm = trim − k_θ·u / 0.35    (negative command = nose up)
+    fcs/aileron-cmd-norm  =        k_φ·u / 0.148   (positive = right wing down)
+
+where 0.35 rad and 0.148 rad are the Flyer's canard and warp ranges (JSBSim
+maps ±1 onto them; the rudder follows the warp, −0.25·command). The signs are
+those of JSBSim (see REFERENCE), the gains are recorded in each file's metadata.
+
+**Departure.** A run that touches the ground (any gear or structure contact
+force, or CG height below ``min_height_m``), exceeds the attitude limits or
+leaves the airspeed band raises :class:`FlightGenerationError`; no file is
+written. Generation is deterministic for a seed: JSBSim's random generator is
+seeded with a value derived from (seed, maneuver index).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pilot.flight_file import FlightRecord, write_flight_file
+from pilot.parameter_files import load_parameters
+from pilot.progress import Progress
+from pilot.validation import InputError, require_positive, require_range
+
+__all__ = [
+    "DEFAULT_MANEUVERS",
+    "FlightGenerationError",
+    "FlightSetup",
+    "Gust",
+    "Maneuver",
+    "ManeuverSet",
+    "fly_maneuver",
+    "generate_flights",
+    "load_maneuvers",
+]
+
+DEFAULT_MANEUVERS = Path(__file__).parent / "data" / "maneuvers.toml"
+_FT = 0.3048
+_G = 9.80665
+
+
+class FlightGenerationError(InputError):
+    """A maneuver that cannot be flown (departure, ground contact) or is ill-defined."""
+
+
+Profile = tuple[tuple[float, float], ...]
+
+
+def _check_profile(name: str, profile: Profile) -> None:
+    times = [point[0] for point in profile]
+    if any(b <= a for a, b in itertools.pairwise(times)):
+        raise FlightGenerationError(f"{name}: times must increase (got {times})")
+    for t, value in profile:
+        require_range(f"{name} time", t, 0.0, 3600.0, error=FlightGenerationError)
+        require_range(f"{name} value", value, -90.0, 90.0, error=FlightGenerationError)
+
+
+def _profile_value(profile: Profile, t: float) -> tuple[float, float]:
+    """Piecewise-linear value and slope of ``profile`` at ``t`` (held outside)."""
+    if not profile:
+        return 0.0, 0.0
+    times = [p[0] for p in profile]
+    values = [p[1] for p in profile]
+    if t <= times[0] or t >= times[-1]:
+        return (values[0] if t <= times[0] else values[-1]), 0.0
+    i = int(np.searchsorted(times, t, side="right")) - 1
+    slope = (values[i + 1] - values[i]) / (times[i + 1] - times[i])
+    return values[i] + slope * (t - times[i]), slope
+
+
+@dataclass(frozen=True)
+class Gust:
+    """A JSBSim '1 − cos' gust in body axes (JSBSim ``atmosphere/cosine-gust``).
+
+    Parameters
+    ----------
+    start_s : float
+        Time the gust starts [s].
+    rise_s, steady_s, decay_s : float
+        Ramp-up, steady and ramp-down durations [s].
+    velocity_body_m_s : tuple of 3 float
+        Gust velocity (x forward, y right, z down) [m/s].
+    """
+
+    start_s: float
+    rise_s: float
+    steady_s: float
+    decay_s: float
+    velocity_body_m_s: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        for name in ("start_s", "rise_s", "steady_s", "decay_s"):
+            require_range(name, getattr(self, name), 0.0, 3600.0, error=FlightGenerationError)
+        for value in self.velocity_body_m_s:
+            require_range("velocity_body_m_s", value, -30.0, 30.0, error=FlightGenerationError)
+
+
+@dataclass(frozen=True)
+class Maneuver:
+    """One maneuver: start altitude, commands and atmosphere.
+
+    Parameters
+    ----------
+    name : str
+        File stem, e.g. ``"bank_and_turn"``.
+    description : str
+        What the maneuver is, in one sentence.
+    task : {'maneuver', 'disturbance'}
+        Pilot task whose adapted weights fly it (tracking vs regulation).
+    duration_s : float
+        Length of the file [s].
+    altitude_m : float
+        Start (and default commanded) height of the CG above ground [m].
+    altitude_profile_m : tuple of (t [s], Δh [m])
+        Commanded height change, piecewise linear, added to ``altitude_m``.
+    pitch_profile_deg : tuple of (t [s], Δθ [deg])
+        Pitch command added to the trim attitude (e.g. a doublet).
+    roll_profile_deg : tuple of (t [s], φ [deg])
+        Bank command.
+    turbulence_w20_m_s : float
+        MIL-F-8785C (JSBSim ``turb-type`` 3) wind speed at 20 ft [m/s]; 0 = calm.
+        Low-altitude intensity σ_w = 0.1 · W20.
+    turbulence_severity : int
+        JSBSim milspec severity 0–7 (high-altitude exceedance table).
+    gust : Gust, optional
+        A discrete gust (upset).
+    """
+
+    name: str
+    description: str
+    task: str
+    duration_s: float
+    altitude_m: float
+    altitude_profile_m: Profile = ()
+    pitch_profile_deg: Profile = ()
+    roll_profile_deg: Profile = ()
+    turbulence_w20_m_s: float = 0.0
+    turbulence_severity: int = 3
+    gust: Gust | None = None
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier():
+            raise FlightGenerationError(f"name must be an identifier (got {self.name!r})")
+        if self.task not in ("maneuver", "disturbance"):
+            raise FlightGenerationError(
+                f"{self.name}: task must be 'maneuver' or 'disturbance' (got {self.task!r})"
+            )
+        require_range("duration_s", self.duration_s, 1.0, 3600.0, error=FlightGenerationError)
+        require_range("altitude_m", self.altitude_m, 1.0, 3000.0, error=FlightGenerationError)
+        for name in ("altitude_profile_m", "pitch_profile_deg", "roll_profile_deg"):
+            _check_profile(f"{self.name}.{name}", getattr(self, name))
+        require_range(
+            "turbulence_w20_m_s", self.turbulence_w20_m_s, 0.0, 30.0, error=FlightGenerationError
+        )
+        require_range(
+            "turbulence_severity", self.turbulence_severity, 0, 7, error=FlightGenerationError
+        )
+
+
+@dataclass(frozen=True)
+class FlightSetup:
+    """The JSBSim aircraft, its control mapping, the guidance loop and the limits.
+
+    Parameters
+    ----------
+    jsbsim_model : str
+        JSBSim aircraft name (``wrightFlyer1903``).
+    linear_aircraft : str
+        ``pilot.load_aircraft`` name of the linear model the pilot is adapted to.
+    sample_rate_hz : float
+        JSBSim rate and flight-file sample rate [Hz].
+    lead_in_s : float
+        Flown but not recorded before t = 0 (JSBSim's accelerations need a few
+        steps after initialisation to settle) [s].
+    throttle_cmd_norm : float
+        Fixed throttle [0, 1] (the Flyer's engine ran flat out).
+    pitch_command, roll_command : str
+        JSBSim properties of the normalised pitch and roll commands.
+    pitch_surface_range_rad, roll_surface_range_rad : float
+        Surface deflection at command 1 (canard 0.35 rad, warp 0.148 rad).
+    pitch_nose_up_sign, roll_right_sign : float
+        Sign of the command that pitches nose up (−1) / rolls right (+1).
+    trim_guess : tuple of 3 float
+        Start of the trim search: airspeed [m/s], α [rad], pitch command.
+    altitude_gain_rad_per_m, climb_rate_gain_rad_per_m_s : float
+        Guidance gains k_h, k_ḣ of the altitude loop.
+    pitch_guidance_limit_rad : float
+        Limit ±θ_max of the guidance pitch command.
+    min_height_m : float
+        Lowest CG height above ground before the run counts as ground contact [m].
+    max_bank_rad, max_pitch_rad : float
+        Attitude limits of a departure [rad].
+    airspeed_band : tuple of 2 float
+        Allowed airspeed as multiples of the trim airspeed.
+    """
+
+    jsbsim_model: str = "wrightFlyer1903"
+    linear_aircraft: str = "wright_flyer"
+    sample_rate_hz: float = 100.0
+    lead_in_s: float = 0.5
+    throttle_cmd_norm: float = 1.0
+    pitch_command: str = "fcs/elevator-cmd-norm"
+    roll_command: str = "fcs/aileron-cmd-norm"
+    pitch_surface_range_rad: float = 0.35
+    roll_surface_range_rad: float = 0.148
+    pitch_nose_up_sign: float = -1.0
+    roll_right_sign: float = 1.0
+    trim_guess: tuple[float, float, float] = (15.0, 0.0, -0.5)
+    altitude_gain_rad_per_m: float = 0.03
+    climb_rate_gain_rad_per_m_s: float = 0.05
+    pitch_guidance_limit_rad: float = 0.1
+    min_height_m: float = 1.2
+    max_bank_rad: float = 1.0
+    max_pitch_rad: float = 0.6
+    airspeed_band: tuple[float, float] = (0.6, 1.8)
+
+    def __post_init__(self) -> None:
+        require_range(
+            "sample_rate_hz", self.sample_rate_hz, 20.0, 1000.0, error=FlightGenerationError
+        )
+        require_range(
+            "throttle_cmd_norm", self.throttle_cmd_norm, 0.0, 1.0, error=FlightGenerationError
+        )
+        for name in (
+            "pitch_surface_range_rad",
+            "roll_surface_range_rad",
+            "min_height_m",
+            "max_bank_rad",
+            "max_pitch_rad",
+            "pitch_guidance_limit_rad",
+        ):
+            require_positive(name, getattr(self, name), FlightGenerationError)
+        for name in ("pitch_nose_up_sign", "roll_right_sign"):
+            if getattr(self, name) not in (-1.0, 1.0):
+                raise FlightGenerationError(f"{name} must be 1 or -1 (got {getattr(self, name)})")
+        low, high = self.airspeed_band
+        if not 0.0 < low < 1.0 < high:
+            raise FlightGenerationError(
+                f"airspeed_band must be (<1, >1) (got {self.airspeed_band})"
+            )
+
+    @property
+    def dt_s(self) -> float:
+        """Time step [s]."""
+        return 1.0 / self.sample_rate_hz
+
+
+@dataclass(frozen=True)
+class ManeuverSet:
+    """The setup and the maneuvers of ``maneuvers.toml``."""
+
+    setup: FlightSetup = field(default_factory=FlightSetup)
+    maneuvers: tuple[Maneuver, ...] = ()
+
+    def __post_init__(self) -> None:
+        names = [m.name for m in self.maneuvers]
+        if len(set(names)) != len(names):
+            raise FlightGenerationError(f"maneuver names must be unique (got {names})")
+
+    def select(self, names: Sequence[str] | None) -> tuple[Maneuver, ...]:
+        """The maneuvers called ``names`` (all if None), in file order."""
+        if names is None:
+            return self.maneuvers
+        known = {m.name: m for m in self.maneuvers}
+        for name in names:
+            if name not in known:
+                raise FlightGenerationError(
+                    f"unknown maneuver {name!r} (known: {', '.join(known)})"
+                )
+        return tuple(known[name] for name in names)
+
+
+def load_maneuvers(path: str | os.PathLike[str] | None = None) -> ManeuverSet:
+    """Load a maneuver file (TOML/JSON; default: the shipped ``maneuvers.toml``)."""
+    return load_parameters(ManeuverSet, DEFAULT_MANEUVERS if path is None else path)
+
+
+@dataclass(frozen=True)
+class _Trim:
+    airspeed_m_s: float
+    alpha_rad: float
+    pitch_command: float
+
+
+class _Jsbsim:
+    """One JSBSim instance of the setup's aircraft, at the setup's rate."""
+
+    def __init__(self, setup: FlightSetup) -> None:
+        import jsbsim
+
+        jsbsim.FGJSBBase().debug_lvl = 0  # no start-up banner on stdout
+        self.setup = setup
+        self.fdm = jsbsim.FGFDMExec(None)
+        self.fdm.set_debug_level(0)
+        if not self.fdm.load_model(setup.jsbsim_model):
+            raise FlightGenerationError(f"JSBSim cannot load aircraft {setup.jsbsim_model!r}")
+        self.fdm.set_dt(setup.dt_s)
+
+    def start(
+        self,
+        altitude_m: float,
+        airspeed_m_s: float,
+        alpha_rad: float,
+        pitch_command: float,
+        roll_command: float = 0.0,
+    ) -> None:
+        """Initialise level flight (γ = 0, wings level, heading north)."""
+        fdm = self.fdm
+        fdm["ic/h-agl-ft"] = altitude_m / _FT
+        fdm["ic/vt-fps"] = airspeed_m_s / _FT
+        fdm["ic/alpha-rad"] = alpha_rad
+        fdm["ic/beta-rad"] = 0.0
+        fdm["ic/gamma-rad"] = 0.0
+        fdm["ic/phi-rad"] = 0.0
+        fdm["ic/psi-true-rad"] = 0.0
+        fdm["ic/p-rad_sec"] = fdm["ic/q-rad_sec"] = fdm["ic/r-rad_sec"] = 0.0
+        fdm[self.setup.pitch_command] = pitch_command
+        fdm[self.setup.roll_command] = roll_command
+        fdm["fcs/throttle-cmd-norm"] = self.setup.throttle_cmd_norm
+        if not fdm.run_ic():
+            raise FlightGenerationError("JSBSim could not initialise the flight")
+        fdm["propulsion/set-running"] = -1
+        fdm.get_propulsion().get_steady_state()  # engine and propeller at their steady rpm
+
+    def angular_accelerations(self) -> np.ndarray:
+        return np.array([self.fdm[f"accelerations/{k}dot-rad_sec2"] for k in "pqr"])
+
+    def first_step(self, *start: float) -> np.ndarray:
+        """u̇ [m/s²], ẇ [m/s²], ṗ, q̇ [rad/s²] of the first step after ``start(*start)``."""
+        self.start(*start)
+        self.fdm.run()
+        fdm = self.fdm
+        return np.array(
+            [
+                fdm["accelerations/udot-ft_sec2"] * _FT,
+                fdm["accelerations/wdot-ft_sec2"] * _FT,
+                fdm["accelerations/pdot-rad_sec2"],
+                fdm["accelerations/qdot-rad_sec2"],
+            ]
+        )
+
+
+def _first_step(setup: FlightSetup, *args: float) -> np.ndarray:
+    # A fresh instance each time: run_ic does not reset the engine and propeller state.
+    return _Jsbsim(setup).first_step(*args)
+
+
+def _trim(setup: FlightSetup, altitude_m: float) -> _Trim:
+    """Level-flight trim at the setup's throttle (u̇ = ẇ = q̇ = 0), by least squares."""
+    from scipy.optimize import least_squares
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        return _first_step(setup, altitude_m, *x)[[0, 1, 3]]
+
+    result = least_squares(
+        residual,
+        np.asarray(setup.trim_guess, dtype=float),
+        diff_step=1e-3,
+        bounds=([1.0, -0.3, -1.0], [100.0, 0.3, 1.0]),
+    )
+    if np.max(np.abs(result.fun)) > 1e-3:
+        raise FlightGenerationError(
+            f"{setup.jsbsim_model}: no level-flight trim at {altitude_m:g} m "
+            f"(residual {np.max(np.abs(result.fun)):.2g} at {result.x})"
+        )
+    return _Trim(*map(float, result.x))
+
+
+def _control_power(setup: FlightSetup, altitude_m: float, trim: _Trim) -> tuple[float, float]:
+    """∂q̇/∂(nose-up canard) and ∂ṗ/∂(right warp) at trim [rad/s² per rad of surface].
+
+    Central differences of the first-step angular accelerations over ±0.02 of
+    the normalised commands. (JSBSim's ``FGLinearization`` input matrix gives
+    about 8 % more on the Flyer, whose UIUC pitch table is indexed by both the
+    command and the deflection, and costs 1.3 s per call.)
+    """
+    step = 0.02
+    start = (altitude_m, trim.airspeed_m_s, trim.alpha_rad)
+    pitch_step = setup.pitch_nose_up_sign * step
+    roll_step = setup.roll_right_sign * step
+    up = _first_step(setup, *start, trim.pitch_command + pitch_step, roll_step)
+    down = _first_step(setup, *start, trim.pitch_command - pitch_step, -roll_step)
+    power = {
+        "pitch": (up[3] - down[3]) / (2 * step * setup.pitch_surface_range_rad),
+        "roll": (up[2] - down[2]) / (2 * step * setup.roll_surface_range_rad),
+    }
+    for axis, value in power.items():
+        if value <= 0.0:
+            raise FlightGenerationError(
+                f"{setup.jsbsim_model}: the {axis} command has the wrong sign or no effect "
+                f"(∂ω̇/∂δ = {value:.3g} rad/s² per rad); check the {axis} sign in the setup"
+            )
+    return float(power["pitch"]), float(power["roll"])
+
+
+def _euler_rates(p: float, q: float, r: float, phi: float, theta: float) -> tuple[float, float]:
+    """φ̇ and θ̇ from body rates (3-2-1 Euler kinematics)."""
+    sin_phi, cos_phi = math.sin(phi), math.cos(phi)
+    phi_dot = p + math.tan(theta) * (q * sin_phi + r * cos_phi)
+    theta_dot = q * cos_phi - r * sin_phi
+    return phi_dot, theta_dot
+
+
+def _jsbsim_seed(seed: int, index: int) -> int:
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0] % (2**31 - 1)) + 1
+
+
+def _pilots(setup: FlightSetup, task: str, cache: dict) -> dict[str, object]:
+    """Pitch and roll PilotControllers with the adapted visual-and-motion weights."""
+    from pilot.adaptation import adapt_weights
+    from pilot.aircraft import load_aircraft
+    from pilot.controller import PilotController
+
+    if task not in cache:
+        aircraft = load_aircraft(setup.linear_aircraft)
+        cache[task] = {
+            axis: PilotController(
+                aircraft.pilot,
+                adapt_weights(aircraft, axis, task, "visual-motion").weights,
+                setup.dt_s,
+            )
+            for axis in ("pitch", "roll")
+        }
+        cache["aircraft"] = aircraft
+    for controller in cache[task].values():
+        controller.reset()
+    return cache[task]
+
+
+def fly_maneuver(
+    maneuver: Maneuver,
+    setup: FlightSetup | None = None,
+    seed: int = 0,
+    index: int = 0,
+    *,
+    _cache: dict | None = None,
+) -> FlightRecord:
+    """Fly one maneuver in JSBSim with the pilot model; return its flight record.
+
+    Parameters
+    ----------
+    maneuver : Maneuver
+    setup : FlightSetup, optional
+        Defaults to the shipped setup.
+    seed : int
+        Turbulence seed (with ``index``, the maneuver's place in its set).
+
+    Raises
+    ------
+    FlightGenerationError
+        Ground contact, departure, or no trim.
+    """
+    setup = setup or FlightSetup()
+    cache = {} if _cache is None else _cache
+    pilots = _pilots(setup, maneuver.task, cache)
+    aircraft = cache["aircraft"]
+    trim = _trim(setup, maneuver.altitude_m)
+    pitch_power, roll_power = _control_power(setup, maneuver.altitude_m, trim)
+    sim = _Jsbsim(setup)
+    fdm = sim.fdm
+    k_pitch = aircraft.pitch_numerator[0] / aircraft.pitch_denominator[0] / pitch_power
+    k_roll = aircraft.roll_numerator[0] / aircraft.roll_denominator[0] / roll_power
+
+    jsbsim_seed = _jsbsim_seed(seed, index)
+    fdm["simulation/randomseed"] = jsbsim_seed
+    if maneuver.turbulence_w20_m_s > 0.0:
+        fdm["atmosphere/turb-type"] = 3
+        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
+            maneuver.turbulence_w20_m_s / _FT
+        )
+        fdm["atmosphere/turbulence/milspec/severity"] = maneuver.turbulence_severity
+    else:
+        fdm["atmosphere/turb-type"] = 0
+    sim.start(maneuver.altitude_m, trim.airspeed_m_s, trim.alpha_rad, trim.pitch_command)
+    theta_trim = fdm["attitude/theta-rad"]
+
+    n = round(maneuver.duration_s * setup.sample_rate_hz) + 1
+    names = (
+        "t",
+        "f_x",
+        "f_y",
+        "f_z",
+        "p",
+        "q",
+        "r",
+        "phi",
+        "theta",
+        "psi",
+        "h",
+        "airspeed",
+        "alpha",
+        "pitch_surface",
+        "roll_surface",
+        "theta_command",
+        "phi_command",
+    )
+    out = np.empty((n, len(names)))
+    gust_started = False
+    lead = round(setup.lead_in_s * setup.sample_rate_hz)
+    for step in range(lead + n):
+        i = step - lead
+        t = i * setup.dt_s
+        phi, theta = fdm["attitude/phi-rad"], fdm["attitude/theta-rad"]
+        p, q, r = (fdm[f"velocities/{k}-rad_sec"] for k in "pqr")
+        h = fdm["position/h-agl-ft"] * _FT
+        climb = -fdm["velocities/v-down-fps"] * _FT
+        airspeed = fdm["velocities/vt-fps"] * _FT
+        _check_flight(maneuver, setup, fdm, t, h, phi, theta, airspeed / trim.airspeed_m_s)
+        # Guidance: altitude hold plus the maneuver's profiles.
+        dh, dh_rate = _profile_value(maneuver.altitude_profile_m, t)
+        guidance = setup.altitude_gain_rad_per_m * (maneuver.altitude_m + dh - h)
+        guidance += setup.climb_rate_gain_rad_per_m_s * (dh_rate - climb)
+        limit = setup.pitch_guidance_limit_rad
+        pitch_offset, pitch_slope = _profile_value(maneuver.pitch_profile_deg, t)
+        theta_c = theta_trim + math.radians(pitch_offset) + min(max(guidance, -limit), limit)
+        phi_c_deg, phi_slope = _profile_value(maneuver.roll_profile_deg, t)
+        phi_c = math.radians(phi_c_deg)
+        phi_dot, theta_dot = _euler_rates(p, q, r, phi, theta)
+        accel = sim.angular_accelerations()
+        # A step's values describe the aircraft as the pilot sees it now.
+        if i >= 0:
+            out[i] = (
+                t,
+                *(fdm[f"accelerations/a-pilot-{k}-ft_sec2"] * _FT for k in "xyz"),
+                p,
+                q,
+                r,
+                phi,
+                theta,
+                fdm["attitude/psi-rad"],
+                h,
+                airspeed,
+                fdm["aero/alpha-rad"],
+                fdm["fcs/elevator-pos-rad"],
+                fdm["fcs/left-aileron-pos-rad"],
+                theta_c,
+                phi_c,
+            )
+        u_pitch = pilots["pitch"].step(
+            theta_c - theta, math.radians(pitch_slope) - theta_dot, accel[1]
+        )
+        u_roll = pilots["roll"].step(phi_c - phi, math.radians(phi_slope) - phi_dot, accel[0])
+        pitch_cmd = trim.pitch_command + (
+            setup.pitch_nose_up_sign * k_pitch * u_pitch / setup.pitch_surface_range_rad
+        )
+        roll_cmd = setup.roll_right_sign * k_roll * u_roll / setup.roll_surface_range_rad
+        fdm[setup.pitch_command] = min(max(pitch_cmd, -1.0), 1.0)
+        fdm[setup.roll_command] = min(max(roll_cmd, -1.0), 1.0)
+        if maneuver.gust is not None and not gust_started and t >= maneuver.gust.start_s:
+            _start_gust(fdm, maneuver.gust)
+            gust_started = True
+        fdm.run()
+    out[:, 9] = np.unwrap(out[:, 9])
+    pitch_range, roll_range = setup.pitch_surface_range_rad, setup.roll_surface_range_rad
+    columns = dict(zip(names, out.T, strict=True))
+    return FlightRecord(
+        t_s=columns["t"],
+        specific_force_body=out[:, 1:4],
+        angular_rate_body=out[:, 4:7],
+        attitude=out[:, 7:10],
+        metadata={
+            "aircraft": setup.jsbsim_model,
+            "maneuver": maneuver.name,
+            "description": maneuver.description,
+            "seed": seed,
+            "jsbsim_seed": jsbsim_seed,
+            "generator": "cuebench.pilot.flight_generation (JSBSim + adapted pilot model)",
+            "pilot_task": maneuver.task,
+            "pilot_weights": {axis: pilots[axis].weights.to_dict() for axis in pilots},
+            "control_gain_pitch": k_pitch,
+            "control_gain_roll": k_roll,
+            "trim": {
+                "airspeed_m_s": trim.airspeed_m_s,
+                "alpha_rad": trim.alpha_rad,
+                "pitch_command_norm": trim.pitch_command,
+            },
+            "turbulence_w20_m_s": maneuver.turbulence_w20_m_s,
+            "pitch_saturated_fraction": float(np.mean(np.abs(out[:, 13]) >= 0.999 * pitch_range)),
+            "roll_saturated_fraction": float(np.mean(np.abs(out[:, 14]) >= 0.999 * roll_range)),
+            "units": {
+                "h": "m",
+                "airspeed": "m/s",
+                "alpha": "rad",
+                "pitch_surface": "rad",
+                "roll_surface": "rad",
+                "theta_command": "rad",
+                "phi_command": "rad",
+            },
+        },
+        extra={name: columns[name] for name in names[10:]},
+    )
+
+
+def _start_gust(fdm, gust: Gust) -> None:
+    fdm["atmosphere/cosine-gust/startup-duration-sec"] = gust.rise_s
+    fdm["atmosphere/cosine-gust/steady-duration-sec"] = gust.steady_s
+    fdm["atmosphere/cosine-gust/end-duration-sec"] = gust.decay_s
+    magnitude = float(np.linalg.norm(gust.velocity_body_m_s))
+    fdm["atmosphere/cosine-gust/magnitude-ft_sec"] = magnitude / _FT
+    fdm["atmosphere/cosine-gust/frame"] = 1  # body axes
+    for axis, value in zip("XYZ", gust.velocity_body_m_s, strict=True):
+        fdm[f"atmosphere/cosine-gust/{axis}-velocity-ft_sec"] = value / _FT
+    fdm["atmosphere/cosine-gust/start"] = 1
+
+
+def _check_flight(
+    maneuver: Maneuver,
+    setup: FlightSetup,
+    fdm,
+    t: float,
+    h: float,
+    phi: float,
+    theta: float,
+    speed_ratio: float,
+) -> None:
+    where = f"maneuver {maneuver.name!r} departed at t = {t:.2f} s"
+    if fdm["gear/wow"] or abs(fdm["forces/fbz-gear-lbs"]) > 0.0 or h < setup.min_height_m:
+        raise FlightGenerationError(f"{where}: ground contact (CG height {h:.2f} m)")
+    if abs(phi) > setup.max_bank_rad or abs(theta) > setup.max_pitch_rad:
+        raise FlightGenerationError(
+            f"{where}: attitude φ = {math.degrees(phi):.1f}°, θ = {math.degrees(theta):.1f}°"
+        )
+    low, high = setup.airspeed_band
+    if not low <= speed_ratio <= high:
+        raise FlightGenerationError(f"{where}: airspeed {speed_ratio:.2f} × trim")
+
+
+def generate_flights(
+    out_dir: str | os.PathLike[str],
+    seed: int = 0,
+    *,
+    maneuvers: Sequence[str] | None = None,
+    maneuver_file: str | os.PathLike[str] | None = None,
+    setup: FlightSetup | None = None,
+    progress: bool = True,
+) -> list[Path]:
+    """Fly the maneuvers and write one flight file each into ``out_dir``.
+
+    Every maneuver is flown before any file is written, so a departure leaves
+    ``out_dir`` untouched.
+
+    Parameters
+    ----------
+    out_dir : path-like
+        Folder of the ``<maneuver>.csv`` (+ ``.json``) files.
+    seed : int
+        Turbulence seed; the same seed gives the same files.
+    maneuvers : sequence of str, optional
+        Names to fly (default: all of the file).
+    maneuver_file : path-like, optional
+        Maneuver set (default: ``pilot/data/maneuvers.toml``).
+    setup : FlightSetup, optional
+        Overrides the file's setup (e.g. another JSBSim aircraft).
+
+    Returns
+    -------
+    list of Path
+        The CSV files, in maneuver order.
+    """
+    maneuver_set = load_maneuvers(maneuver_file)
+    setup = setup or maneuver_set.setup
+    selected = maneuver_set.select(maneuvers)
+    indices = {m.name: i for i, m in enumerate(maneuver_set.maneuvers)}
+    bar = Progress("flights generate", len(selected), enabled=progress)
+    cache: dict = {}
+    records = []
+    for maneuver in selected:
+        record = fly_maneuver(maneuver, setup, seed, indices[maneuver.name], _cache=cache)
+        records.append(record)
+        bar.advance(f"{maneuver.name} ({maneuver.duration_s:g} s)")
+    out_dir = Path(out_dir)
+    return [
+        write_flight_file(out_dir / f"{m.name}.csv", r)
+        for m, r in zip(selected, records, strict=True)
+    ]

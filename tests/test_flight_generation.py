@@ -1,0 +1,148 @@
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from pilot.flight_file import read_flight_file
+from pilot.flight_generation import (
+    FlightGenerationError,
+    Maneuver,
+    fly_maneuver,
+    generate_flights,
+    load_maneuvers,
+)
+from pilot.parameter_files import ParameterFileError
+
+G = 9.80665
+SHIPPED = load_maneuvers()
+
+
+@pytest.fixture(scope="session")
+def flight_dir(tmp_path_factory):
+    """The five shipped Wright Flyer flights, seed 0 (about 5 s of CPU)."""
+    out = tmp_path_factory.mktemp("flights")
+    return out, generate_flights(out, seed=0, progress=False)
+
+
+@pytest.fixture(scope="module")
+def short_level():
+    base = SHIPPED.maneuvers[0]
+    return dataclasses.replace(base, name="short", duration_s=4.0)
+
+
+def test_five_shipped_flights_stay_airborne(flight_dir):
+    _, paths = flight_dir
+    assert [p.stem for p in paths] == [m.name for m in SHIPPED.maneuvers]
+    assert len(paths) == 5
+    for path, maneuver in zip(paths, SHIPPED.maneuvers, strict=True):
+        record = read_flight_file(path)
+        assert record.duration_s == pytest.approx(maneuver.duration_s, abs=1e-6)
+        assert record.sample_rate_hz == pytest.approx(100.0, rel=1e-9)
+        assert record.extra["h"].min() > SHIPPED.setup.min_height_m
+        assert record.metadata["aircraft"] == "wrightFlyer1903"
+        assert record.metadata["maneuver"] == maneuver.name and record.metadata["seed"] == 0
+
+
+def test_level_flight_specific_force_is_one_g_up(flight_dir):
+    # Straight and level: the mean specific force is −g along body z (to 2 %),
+    # and the mean pitch attitude equals the flight-path-free trim (|θ| < 3°).
+    record = read_flight_file(flight_dir[1][0])
+    mean = record.specific_force_body.mean(axis=0)
+    np.testing.assert_allclose(mean, [0.0, 0.0, -G], atol=0.02 * G)
+    assert abs(math.degrees(record.attitude[:, 1].mean())) < 3.0
+
+
+def test_recorded_attitude_integrates_from_recorded_rates(flight_dir):
+    # Independent check of the file's consistency: integrate the Euler-angle
+    # kinematics from p, q, r (trapezoid) and compare with φ, θ, ψ over 20 s.
+    record = read_flight_file(flight_dir[1][2])  # bank_and_turn
+    n = 2001
+    p, q, r = record.angular_rate_body[:n].T
+    phi, theta, _ = record.attitude[:n].T
+    phi_dot = p + np.tan(theta) * (q * np.sin(phi) + r * np.cos(phi))
+    theta_dot = q * np.cos(phi) - r * np.sin(phi)
+    psi_dot = (q * np.sin(phi) + r * np.cos(phi)) / np.cos(theta)
+    dt = np.diff(record.t_s[:n])
+    for k, rate in enumerate((phi_dot, theta_dot, psi_dot)):
+        integral = record.attitude[0, k] + np.concatenate(
+            ([0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * dt))
+        )
+        np.testing.assert_allclose(integral, record.attitude[:n, k], atol=math.radians(0.3))
+    # the turn is flown: about 10° of left bank and heading turning left
+    assert math.degrees(record.attitude[:n, 0].min()) < -8.0
+    assert record.attitude[n - 1, 2] < math.radians(-20.0)
+
+
+def test_same_seed_same_flight_other_seed_other_turbulence(short_level):
+    a = fly_maneuver(short_level, SHIPPED.setup, seed=3)
+    b = fly_maneuver(short_level, SHIPPED.setup, seed=3)
+    c = fly_maneuver(short_level, SHIPPED.setup, seed=4)
+    np.testing.assert_array_equal(a.specific_force_body, b.specific_force_body)
+    assert np.abs(a.specific_force_body - c.specific_force_body).max() > 0.1
+
+
+def test_control_mapping_matches_eq7_control_power(short_level):
+    # k = b0(Eq. 7) / JSBSim control power: 15.09 / k is JSBSim's pitch power,
+    # which is positive and of the same order (rad/s² per rad of canard).
+    record = fly_maneuver(short_level, SHIPPED.setup)
+    k_pitch, k_roll = record.metadata["control_gain_pitch"], record.metadata["control_gain_roll"]
+    assert 1.0 < k_pitch < 5.0 and 0.2 < k_roll < 2.0
+    assert record.metadata["pilot_task"] == "disturbance"
+
+
+def test_departure_is_an_error_and_writes_nothing(tmp_path):
+    toml = tmp_path / "m.toml"
+    toml.write_text(
+        '[[maneuvers]]\nname = "dive"\ndescription = "into the ground"\ntask = "maneuver"\n'
+        "duration_s = 20.0\naltitude_m = 4.0\naltitude_profile_m = [[1.0, 0.0], [4.0, -3.9]]\n"
+    )
+    out = tmp_path / "out"
+    with pytest.raises(FlightGenerationError, match="'dive' departed at t = .*ground contact"):
+        generate_flights(out, maneuver_file=toml, progress=False)
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_steep_right_turn_departs(short_level):
+    # JSBSim's lumped propeller couples right yaw into nose-down pitch (documented).
+    turn = dataclasses.replace(
+        short_level, name="right", duration_s=20.0, roll_profile_deg=((1.0, 0.0), (3.0, 20.0))
+    )
+    with pytest.raises(FlightGenerationError, match="departed"):
+        fly_maneuver(turn, SHIPPED.setup)
+
+
+@pytest.mark.parametrize(
+    ("text", "error", "message"),
+    [
+        ("[[maneuvers]]\nname = 'x'\n", ParameterFileError, "missing key 'maneuvers"),
+        (
+            "[[maneuvers]]\nname='x'\ndescription=''\ntask='maneuver'\nduration_s=5.0\n"
+            "altitude_m=5.0\nroll_profile_deg=[[2.0, 1.0], [1.0, 2.0]]\n",
+            ParameterFileError,
+            "times must increase",
+        ),
+        (
+            "[[maneuvers]]\nname='x'\ndescription=''\ntask='loop'\nduration_s=5.0\n"
+            "altitude_m=5.0\n",
+            ParameterFileError,
+            "task must be 'maneuver' or 'disturbance'",
+        ),
+        ("[setup]\nsample_rate_hz = 5.0\n", ParameterFileError, "sample_rate_hz must be in"),
+    ],
+)
+def test_bad_maneuver_file(tmp_path, text, error, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(error, match=message):
+        load_maneuvers(path)
+
+
+def test_unknown_maneuver_name():
+    with pytest.raises(FlightGenerationError, match="unknown maneuver 'loop'"):
+        SHIPPED.select(["loop"])
+
+
+def test_maneuver_validation():
+    with pytest.raises(FlightGenerationError, match="name must be an identifier"):
+        Maneuver(name="a b", description="", task="maneuver", duration_s=5, altitude_m=5)
