@@ -6,7 +6,9 @@ ENVELOPE, TORQUE_MON; responses PARK and DISABLE):
 Monitors (:class:`SafetyMonitor`), evaluated every control step on the sensors a
 real controller has:
 
-- servo tracking error: commanded leg length − measured leg length;
+- servo tracking error: commanded − measured leg length, and commanded − measured leg
+  velocity (the velocity error sees a valve that stops obeying as soon as the command
+  moves, long before the position error has built up);
 - leg envelope: each leg inside ``[l_min + margin, l_max − margin]`` and its speed
   below a fraction of the rated velocity;
 - acceleration: the low-passed magnitude of the cab acceleration at the pilot's head.
@@ -50,7 +52,9 @@ __all__ = [
 ]
 
 #: Names of the monitors, in the order they are evaluated.
-MONITORS: tuple[str, ...] = ("tracking", "leg_position", "leg_velocity", "acceleration")
+MONITORS: tuple[str, ...] = (
+    "tracking", "velocity_tracking", "leg_position", "leg_velocity", "acceleration",
+)
 
 
 class SafetyError(InputError):
@@ -66,6 +70,9 @@ class SafetyParameters:
     tracking_error_limit_m : float
         Trip when |commanded − measured leg length| exceeds this [m]. It must sit
         above the healthy servo's tracking error on the flight trajectories.
+    velocity_tracking_limit_m_s : float
+        Trip when |commanded − measured leg velocity| exceeds this [m/s]; above the
+        healthy servo's velocity lag (its time constant times the leg acceleration).
     leg_length_margin_m : float
         Trip when a leg comes closer than this to either end of its stroke [m].
     leg_velocity_fraction : float
@@ -79,30 +86,36 @@ class SafetyParameters:
     confirmation_time_s : float
         A condition must hold this long before the monitor trips [s].
     park_velocity_m_s : float
-        Leg speed limit of the park profile [m/s].
+        Leg speed limit of the park profile [m/s]: 0.1 m/s parks from the top of a
+        20 cm stroke in 2 s, a fifth of the base's heave speed (Moog 6DOF2000E: 0.3 m/s).
     park_acceleration_m_s2 : float
-        Leg acceleration limit of the park profile [m/s²].
+        Leg acceleration limit of the park profile [m/s²]: 1 m/s², about 0.1 g, well
+        inside the base's 0.5–0.7 g.
     park_margin_m : float
         Park length above the minimum leg length [m] (clear of the lower cushions).
     bypass_damping_n_s_m : float
-        Damping of the isolated leg's bypass orifice [N·s/m]. With 20 kN·s/m a leg
-        carrying 1 kN of the platform's weight settles at 5 cm/s.
+        Damping of the isolated leg's bypass orifice [N·s/m]. With 5 kN·s/m a leg
+        carrying 1 kN of the platform's weight settles at 0.2 m/s, so it reaches its
+        lower cushion within the park, gently.
     """
 
     tracking_error_limit_m: float = 0.008
+    velocity_tracking_limit_m_s: float = 0.04
     leg_length_margin_m: float = 0.004
     leg_velocity_fraction: float = 0.9
     acceleration_limit_m_s2: float = 0.8 * 9.80665
     acceleration_filter_hz: float = 20.0
     confirmation_time_s: float = 0.004
-    park_velocity_m_s: float = 0.05
-    park_acceleration_m_s2: float = 0.5
+    park_velocity_m_s: float = 0.1
+    park_acceleration_m_s2: float = 1.0
     park_margin_m: float = 0.01
-    bypass_damping_n_s_m: float = 20000.0
+    bypass_damping_n_s_m: float = 5000.0
 
     def __post_init__(self) -> None:
         require_range("tracking_error_limit_m", self.tracking_error_limit_m, 0.0, 0.1,
                       open_low=True, error=SafetyError)
+        require_range("velocity_tracking_limit_m_s", self.velocity_tracking_limit_m_s, 0.0,
+                      1.0, open_low=True, error=SafetyError)
         require_range("leg_length_margin_m", self.leg_length_margin_m, 0.0, 0.05,
                       error=SafetyError)
         require_range("leg_velocity_fraction", self.leg_velocity_fraction, 0.0, 1.5,
@@ -184,6 +197,7 @@ class SafetyMonitor:
         self,
         time_s: float,
         commanded_lengths_m: np.ndarray,
+        commanded_velocities_m_s: np.ndarray,
         lengths_m: np.ndarray,
         velocities_m_s: np.ndarray,
         head_acceleration_m_s2: float,
@@ -198,14 +212,17 @@ class SafetyMonitor:
         if self.trip is not None:
             return self.trip
         lengths = np.asarray(lengths_m, dtype=np.float64)
+        velocities = np.asarray(velocities_m_s, dtype=np.float64)
         values = {
             "tracking": np.abs(np.asarray(commanded_lengths_m) - lengths),
+            "velocity_tracking": np.abs(np.asarray(commanded_velocities_m_s) - velocities),
             "leg_position": np.maximum(self._low - lengths, lengths - self._high),
-            "leg_velocity": np.abs(np.asarray(velocities_m_s, dtype=np.float64)),
+            "leg_velocity": np.abs(velocities),
             "acceleration": np.array([self._filtered_acceleration]),
         }
         limits = {
             "tracking": self.params.tracking_error_limit_m,
+            "velocity_tracking": self.params.velocity_tracking_limit_m_s,
             "leg_position": 0.0,
             "leg_velocity": self._velocity_limit,
             "acceleration": self.params.acceleration_limit_m_s2,
@@ -354,12 +371,21 @@ class SafetyResponse:
         return None if self.trip is None else self.trip.leg
 
     def engage(self, trip: Trip, setpoints_m: np.ndarray, velocities_m_s: np.ndarray) -> None:
-        """Latch the response at ``trip``, from the servos' set-points and commands."""
+        """Latch the response at ``trip``, from the servos' set-points and commands.
+
+        The isolated leg takes no part in the plan (its servo is bypassed): it is planned
+        as already parked, so its runaway set-point does not slow the others down.
+        """
         self.trip = trip
+        target = np.full(6, self.park_length_m)
+        start = np.array(setpoints_m, dtype=np.float64)
+        velocity = np.array(velocities_m_s, dtype=np.float64)
+        if trip.leg is not None:
+            start[trip.leg], velocity[trip.leg] = self.park_length_m, 0.0
         self.profile = park_profile(
-            setpoints_m,
-            velocities_m_s,
-            np.full(6, self.park_length_m),
+            start,
+            velocity,
+            target,
             self.params.park_velocity_m_s,
             self.params.park_acceleration_m_s2,
         )

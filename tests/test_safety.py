@@ -21,10 +21,12 @@ def _monitor(**changes):
     return SafetyMonitor(SafetyParameters(**changes), L_MIN, L_MAX, V_RATING, DT)
 
 
-def _run(monitor, n, commanded, lengths, velocities, acceleration):
+def _run(monitor, n, commanded, lengths, velocities, acceleration, commanded_velocity=None):
     for k in range(n):
         t = k * DT
-        trip = monitor.update(t, commanded(t), lengths(t), velocities(t), acceleration(t))
+        v_cmd = velocities(t) if commanded_velocity is None else commanded_velocity(t)
+        trip = monitor.update(t, commanded(t), v_cmd, lengths(t), velocities(t),
+                              acceleration(t))
         if trip is not None:
             return trip
     return None
@@ -55,6 +57,21 @@ def test_tracking_trip_time_is_crossing_plus_confirmation(confirmation):
     crossing = 0.1 + 0.008 / 0.5
     assert crossing + confirmation - DT <= trip.time_s <= crossing + confirmation + DT
     assert monitor.trip is trip  # latched
+
+
+def test_velocity_tracking_trips_when_a_leg_stops_obeying():
+    # Leg 1 is commanded to accelerate at 0.5 m/s² from t = 0.1 s but stays put (a lock):
+    # the 0.04 m/s velocity error is reached at t = 0.18 s, the 8 mm position error only
+    # at t = 0.279 s.
+    def command(t):
+        out = np.zeros(6)
+        out[1] = 0.5 * max(t - 0.1, 0.0)
+        return out
+
+    trip = _run(_monitor(), 1000, lambda t: HOLD, lambda t: HOLD, lambda t: np.zeros(6),
+                lambda t: 0.0, commanded_velocity=command)
+    assert (trip.monitor, trip.leg) == ("velocity_tracking", 1)
+    assert abs(trip.time_s - (0.18 + 0.004)) <= 1.5 * DT
 
 
 def test_envelope_velocity_acceleration_and_nan_trip():
@@ -137,5 +154,9 @@ def test_response_parks_at_the_margin_above_the_stop():
 
     response.engage(Trip(2.0, "tracking", 4, 0.01), np.full(6, 1.1), np.zeros(6))
     assert response.isolated_leg == 4
-    np.testing.assert_allclose(response.setpoints_m(2.0), 1.1)
-    np.testing.assert_allclose(response.setpoints_m(100.0), L_MIN + 0.01)
+    start = response.setpoints_m(2.0)
+    np.testing.assert_allclose(np.delete(start, 4), 1.1)
+    assert start[4] == L_MIN + 0.01  # the bypassed leg is left out of the plan
+    # 0.09 m at 0.1 m/s with 1 m/s² ramps: 0.1 s + 0.8 s + 0.1 s.
+    assert response.profile.duration_s == pytest.approx(1.0, rel=1e-12)
+    np.testing.assert_allclose(response.setpoints_m(3.0), L_MIN + 0.01)

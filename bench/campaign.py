@@ -1,0 +1,780 @@
+"""Fault campaigns: the scenario matrix, its runs on the MuJoCo bench, the loads and verdicts.
+
+A fault scenario is a short bench run (a few seconds) on a segment of a simulator
+trajectory: the legs follow the washout's poses, a fault (:mod:`bench.faults`) sets in
+part-way, and the safety system (:mod:`bench.safety`), when enabled, detects it and parks
+the platform. Every run records the loads in all members as peaks (the paper: "the loads
+in all members are checked"):
+
+- the leg axial servo forces and the end-stop cushion forces;
+- the joint reaction forces at the base (force sensors) and at the platform (the loop
+  closures' constraint forces), from MuJoCo;
+- the acceleration of the cab at the pilot's head.
+
+A scenario passes (:class:`ScenarioLimits`) when the fault is detected within the latency
+bound, the servo forces stay within the rating and the cushion and joint loads within their
+design loads, the head acceleration stays below its limit, no leg goes beyond its mechanical
+stop, nothing is NaN, and the platform ends parked. The same scenario without the safety
+system shows what the fault does unchecked.
+
+:func:`run_campaign` runs a list of scenarios in parallel (local processes by default, a
+Dask cluster with ``scheduler``); a scenario that fails is reported and the others go on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from scipy import signal
+
+from bench.bench_log import BenchLog, BenchRecorder
+from bench.faults import FAULT_TYPES, LEG_COUNT, Fault, faulted_velocity_commands
+from bench.parallel import run_parallel
+from bench.physics import BenchPhysics
+from bench.safety import SafetyMonitor, SafetyParameters, SafetyResponse, Trip
+from bench.scenario import Hook, Scenario
+from bench.trajectory_driver import TrajectoryDriver, interpolate_poses
+from models import names
+from models.geometry import HexapodGeometry
+from models.kinematics import (
+    GRAVITY_M_S2,
+    inverse_kinematics,
+    leg_velocities,
+    platform_rotation,
+)
+from models.mujoco_frame import rotation_to_mujoco
+from pilot.validation import InputError, require_positive, require_range
+from washout.simulator_trajectory import SimulatorTrajectory
+
+__all__ = [
+    "CHECKS",
+    "LIMIT_CHECKS",
+    "BenchDivergedError",
+    "CampaignError",
+    "CampaignSettings",
+    "FaultScenario",
+    "ScenarioLimits",
+    "ScenarioResult",
+    "TrajectoryPhase",
+    "head_acceleration",
+    "run_campaign",
+    "run_scenario",
+    "scenario_matrix",
+    "select_phases",
+]
+
+#: The checks of a scenario's verdict, in report order.
+CHECKS: tuple[str, ...] = (
+    "detected", "tracking", "servo_force", "cushion_load", "joint_load", "head_acceleration",
+    "stops", "finite", "parked",
+)
+#: The checks that are physical limits (loads, acceleration, stops): what an unchecked
+#: fault exceeds.
+LIMIT_CHECKS: tuple[str, ...] = (
+    "tracking", "servo_force", "cushion_load", "joint_load", "head_acceleration", "stops",
+    "finite",
+)
+
+
+#: Gravity in aviation axes (z down) [m/s²].
+_GRAVITY = np.array([0.0, 0.0, GRAVITY_M_S2])
+
+
+class CampaignError(InputError):
+    """A campaign that cannot run as asked (phases, durations, limits)."""
+
+
+@dataclass(frozen=True)
+class ScenarioLimits:
+    """The limits a fault scenario is judged against (SI units).
+
+    Parameters
+    ----------
+    detection_latency_bound_s : float
+        The fault must be detected within this time of its onset [s].
+    uncommanded_motion_m : float
+        Largest departure of a leg from what it is commanded [m]: the washout's length
+        before a trip, the park profile after it (the bypassed leg is then free). An
+        uncommanded motion is what hurts a pilot first (Moog: the ENVELOPE fault).
+    cushion_load_factor : float
+        Cushion design load as a multiple of the actuator force rating. 2: the cushion
+        holds the full actuator force (a servo driving into its stop at relief pressure)
+        with the dynamic factor of 2 of a suddenly applied load.
+    joint_load_factor : float
+        Design load of the base and platform joints as a multiple of the force rating
+        (the joints carry what the cushion can put through the leg).
+    head_acceleration_limit_m_s2 : float
+        Limit of the cab acceleration at the pilot's head, magnitude, after the low-pass
+        [m/s²]. 1 g: 1.4 times the most the base is built to give in normal use (Moog
+        6DOF2000E: heave +0.7 g, surge and sway ±0.6 g, REFERENCE.md), so a fault
+        response jolts the pilot no harder than the motion he is strapped in for, and
+        well below the few g that amusement-ride standards allow for short events.
+    head_acceleration_filter_hz : float
+        Corner of the 4-pole Butterworth low-pass applied before the limit [Hz]. 5 Hz,
+        as ride standards do (ASTM F2291), so that the limit is on the motion a body
+        feels, not on the millisecond ringing of a stiff structure.
+    cushion_travel_m : float
+        Travel of the end-stop cushion beyond the end of the stroke [m]; a leg further
+        out than that has bottomed the cushion on the mechanical stop. 10 mm, a short
+        end-of-stroke cushion (the bench models it as MuJoCo's soft joint limit, which a
+        bypassed leg resting on it with ≈ 4 kN compresses by ≈ 7 mm).
+    park_tolerance_m : float
+        At the end of the run every powered leg is within this of its park length [m].
+    park_speed_m_s : float
+        At the end of the run every leg moves slower than this [m/s].
+    """
+
+    detection_latency_bound_s: float = 0.15
+    uncommanded_motion_m: float = 0.02
+    cushion_load_factor: float = 2.0
+    joint_load_factor: float = 2.0
+    head_acceleration_limit_m_s2: float = GRAVITY_M_S2
+    head_acceleration_filter_hz: float = 5.0
+    cushion_travel_m: float = 0.01
+    park_tolerance_m: float = 0.002
+    park_speed_m_s: float = 0.005
+
+    def __post_init__(self) -> None:
+        require_range("detection_latency_bound_s", self.detection_latency_bound_s, 0.0, 5.0,
+                      open_low=True, error=CampaignError)
+        require_range("uncommanded_motion_m", self.uncommanded_motion_m, 0.0, 0.2,
+                      open_low=True, error=CampaignError)
+        for name in ("cushion_load_factor", "joint_load_factor"):
+            require_range(name, getattr(self, name), 1.0, 100.0, error=CampaignError)
+        require_positive("head_acceleration_limit_m_s2", self.head_acceleration_limit_m_s2,
+                         CampaignError)
+        require_range("head_acceleration_filter_hz", self.head_acceleration_filter_hz, 0.0,
+                      200.0, open_low=True, error=CampaignError)
+        require_range("cushion_travel_m", self.cushion_travel_m, 0.0, 0.05, error=CampaignError)
+        require_range("park_tolerance_m", self.park_tolerance_m, 0.0, 0.05, open_low=True,
+                      error=CampaignError)
+        require_range("park_speed_m_s", self.park_speed_m_s, 0.0, 0.5, open_low=True,
+                      error=CampaignError)
+
+
+@dataclass(frozen=True)
+class CampaignSettings:
+    """How each fault scenario runs and is judged.
+
+    Parameters
+    ----------
+    lead_s : float
+        Healthy running from the start of the segment to the fault's onset [s].
+    duration_s : float
+        Length of each run [s]: lead, detection, the park and its settling.
+    control_period_s : float
+        Period of the servo commands and of the safety monitors [s]: 1 kHz, the rate of
+        a motion base's servo loop and safety checks.
+    safety : SafetyParameters
+        The safety system's thresholds and response.
+    limits : ScenarioLimits
+        The verdict's limits.
+    """
+
+    lead_s: float = 0.4
+    duration_s: float = 3.0
+    control_period_s: float = 0.001
+    safety: SafetyParameters = field(default_factory=SafetyParameters)
+    limits: ScenarioLimits = field(default_factory=ScenarioLimits)
+
+    def __post_init__(self) -> None:
+        require_range("duration_s", self.duration_s, 0.0, 60.0, open_low=True,
+                      error=CampaignError)
+        require_range("lead_s", self.lead_s, 0.0, self.duration_s, open_high=True,
+                      error=CampaignError)
+        require_range("control_period_s", self.control_period_s, 0.0, 0.05, open_low=True,
+                      error=CampaignError)
+
+
+@dataclass(frozen=True)
+class TrajectoryPhase:
+    """A moment of a trajectory at which faults set in: ``name`` and trajectory time [s]."""
+
+    name: str
+    time_s: float
+
+
+@dataclass(frozen=True)
+class FaultScenario:
+    """One run of the matrix.
+
+    Attributes
+    ----------
+    fault : Fault
+        The fault, its onset on the run's clock.
+    phase : TrajectoryPhase
+        Where in the trajectory the fault sets in; the run starts ``fault.time_s`` before.
+    safety_enabled : bool
+        Whether the safety system runs.
+    """
+
+    fault: Fault
+    phase: TrajectoryPhase
+    safety_enabled: bool = True
+
+    @property
+    def start_s(self) -> float:
+        """Trajectory time at the start of the run [s]."""
+        return self.phase.time_s - self.fault.time_s
+
+    @property
+    def name(self) -> str:
+        """Unique label of fault, leg, direction, phase, safety: ``runaway-leg3+-fast-safe``."""
+        sign = "+" if self.fault.direction > 0 else "-"
+        guard = "safe" if self.safety_enabled else "unguarded"
+        return f"{self.fault.type}-leg{self.fault.leg}{sign}-{self.phase.name}-{guard}"
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """What one scenario gave: detection, peak loads, verdict (times on the run's clock).
+
+    Forces in N, accelerations in m/s², lengths in m, times in s. ``manifest_s`` is when
+    the fault became visible to a motion monitor (its onset, except for a valve-0 whose
+    command had not yet moved away), ``detection_latency_s`` the time from then to the
+    trip. ``checks`` maps each of :data:`CHECKS` to pass (True) or fail; ``error`` is set
+    when the run raised.
+    """
+
+    name: str
+    fault: Fault
+    phase: str
+    safety_enabled: bool
+    manifest_s: float | None = None
+    detected_s: float | None = None
+    detection_latency_s: float | None = None
+    monitor: str | None = None
+    isolated_leg: int | None = None
+    peak_servo_force_n: float = math.nan
+    peak_cushion_force_n: float = math.nan
+    peak_base_reaction_n: float = math.nan
+    peak_platform_reaction_n: float = math.nan
+    peak_head_acceleration_m_s2: float = math.nan
+    peak_uncommanded_motion_m: float = math.nan
+    min_leg_length_m: float = math.nan
+    max_leg_length_m: float = math.nan
+    checks: tuple[tuple[str, bool], ...] = ()
+    error: str | None = None
+    rrd_path: str | None = None
+
+    @property
+    def passed(self) -> bool:
+        """True when the run finished and every check passed."""
+        return self.error is None and bool(self.checks) and all(ok for _, ok in self.checks)
+
+    @property
+    def exceeded(self) -> tuple[str, ...]:
+        """The physical limits (:data:`LIMIT_CHECKS`) this run exceeded."""
+        return tuple(name for name, ok in self.checks if not ok and name in LIMIT_CHECKS)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready mapping (NaN as None)."""
+        out: dict[str, Any] = {}
+        for item in dataclasses.fields(self):
+            value = getattr(self, item.name)
+            if item.name == "fault":
+                value = dataclasses.asdict(value)
+            elif item.name == "checks":
+                value = dict(value)
+            elif isinstance(value, float) and not math.isfinite(value):
+                value = None
+            out[item.name] = value
+        out["passed"] = self.passed
+        out["exceeded"] = list(self.exceeded)
+        return out
+
+
+# ---------------------------------------------------------------------------------------
+# The matrix
+
+
+def select_phases(
+    geometry: HexapodGeometry,
+    trajectory: SimulatorTrajectory,
+    leg: int,
+    settings: CampaignSettings | None = None,
+) -> tuple[TrajectoryPhase, TrajectoryPhase]:
+    """The two most demanding moments of a trajectory for a fault on ``leg`` to set in.
+
+    ``fast``: where the leg moves fastest (a runaway, a lock or a collapse departs most
+    from the command). ``far``: where the leg is furthest from its neutral length, at the
+    end of a stroke (closest to a stop, about to reverse). Only moments with ``lead_s``
+    before and the rest of the run after them inside the trajectory count; ``far`` is
+    taken at least one run length away from ``fast`` when the trajectory allows.
+    """
+    settings = settings or CampaignSettings()
+    t = trajectory.t_s
+    valid = (t >= t[0] + settings.lead_s) & (
+        t <= t[-1] - (settings.duration_s - settings.lead_s)
+    )
+    if not np.any(valid):
+        raise CampaignError(
+            f"the trajectory ({t[-1] - t[0]:.3g} s) is shorter than one fault run "
+            f"({settings.duration_s:g} s)"
+        )
+    speed = np.abs(leg_velocities(geometry, trajectory.pose, trajectory.velocity)[:, leg])
+    excursion = np.abs(inverse_kinematics(geometry, trajectory.pose)[:, leg]
+                       - geometry.neutral_leg_lengths_m[leg])
+    fast = int(np.argmax(np.where(valid, speed, -np.inf)))
+    apart = valid & (np.abs(t - t[fast]) >= settings.duration_s)
+    far = int(np.argmax(np.where(apart if np.any(apart) else valid, excursion, -np.inf)))
+    return TrajectoryPhase("fast", float(t[fast])), TrajectoryPhase("far", float(t[far]))
+
+
+def scenario_matrix(
+    geometry: HexapodGeometry,
+    trajectory: SimulatorTrajectory,
+    types: Sequence[str] = FAULT_TYPES,
+    legs: Sequence[int] = tuple(range(LEG_COUNT)),
+    settings: CampaignSettings | None = None,
+    safety: Sequence[bool] = (True, False),
+) -> list[FaultScenario]:
+    """Every fault type × every leg × two phases (:func:`select_phases`), with and
+    without the safety system.
+
+    The direction of a runaway or a creep is extending in the ``fast`` phase and
+    retracting in the ``far`` one, so both directions are covered on every leg.
+    """
+    settings = settings or CampaignSettings()
+    phases = {leg: select_phases(geometry, trajectory, leg, settings) for leg in legs}
+    scenarios = []
+    for enabled in safety:
+        for index in range(2):
+            for type_ in types:
+                for leg in legs:
+                    fault = Fault(type_, leg, settings.lead_s, 1 if index == 0 else -1)
+                    scenarios.append(FaultScenario(fault, phases[leg][index], enabled))
+    return scenarios
+
+
+# ---------------------------------------------------------------------------------------
+# Hooks: the driver, the fault, the safety system, the loads
+
+
+class _FaultHook(Hook):
+    """Injects the fault after the controller has set the commands (see bench.faults)."""
+
+    def __init__(self, fault: Fault) -> None:
+        self.fault = fault
+        self.onset_logged = False
+
+    def before_step(self, physics: BenchPhysics) -> None:
+        fault = self.fault
+        if not fault.is_active(physics.time_s + 1e-9):
+            return
+        if not self.onset_logged:
+            self.onset_logged = True
+            physics.record_event("fault", f"{fault.name} sets in")
+            if fault.type == "loss-of-pressure":
+                physics.set_actuator_force_scale(fault.leg, fault.residual_force_fraction)
+        commands = faulted_velocity_commands(
+            fault, physics.time_s + 1e-9, physics.velocity_commands_m_s(),
+            physics.velocity_rating_m_s,
+        )
+        physics.set_leg_velocity_commands(commands)
+
+
+class _SafetyHook(Hook):
+    """Runs the monitors after each period; once tripped, isolates the leg and parks."""
+
+    def __init__(self, params: SafetyParameters, physics: BenchPhysics,
+                 driver: TrajectoryDriver, period_s: float) -> None:
+        low, high = physics.stroke_limits_m()
+        self.monitor = SafetyMonitor(params, low, high, physics.velocity_rating_m_s, period_s)
+        self.response = SafetyResponse(params, low)
+        self.params = params
+        self.commanded = driver.period_end_lengths_m
+        self.period = period_s
+        self.periods = 0
+        self._platform = physics.model.body(names.PLATFORM_BODY).id
+
+    @property
+    def trip(self) -> Trip | None:
+        return self.response.trip
+
+    def before_step(self, physics: BenchPhysics) -> None:
+        if self.response.trip is not None:
+            target = self.response.setpoints_m(physics.time_s + self.period)
+            physics.set_leg_velocity_commands(
+                (target - physics.actuator_setpoints_m()) / self.period
+            )
+
+    def after_step(self, physics: BenchPhysics) -> None:
+        self.periods += 1
+        if self.response.trip is not None:
+            return
+        # The cab acceleration at the head, base frame: a = R f + g (z down).
+        rotation = rotation_to_mujoco(physics.data.xmat[self._platform].reshape(3, 3))
+        acceleration = rotation @ physics.pilot_head_specific_force() + _GRAVITY
+        k = min(self.periods, len(self.commanded)) - 1
+        commanded = self.commanded[k]
+        rate = (commanded - self.commanded[k - 1]) / self.period if k > 0 else 0.0 * commanded
+        trip = self.monitor.update(
+            physics.time_s, commanded, rate, physics.leg_lengths_m(),
+            physics.leg_velocities_m_s(), float(np.linalg.norm(acceleration)),
+        )
+        if trip is None:
+            return
+        leg = "" if trip.leg is None else f" on leg {trip.leg}"
+        physics.record_event("detection", f"{trip.monitor} monitor tripped{leg} "
+                                          f"(value {trip.value:.4g})")
+        self.response.engage(trip, physics.actuator_setpoints_m(),
+                             physics.velocity_commands_m_s())
+        if trip.leg is not None:
+            physics.set_actuator_force_scale(trip.leg, 0.0)
+            physics.set_leg_damping(trip.leg, self.params.bypass_damping_n_s_m)
+            physics.record_event("response", f"leg {trip.leg} bypassed; parking the others")
+        else:
+            physics.record_event("response", "parking all legs")
+
+
+class BenchDivergedError(RuntimeError):
+    """The simulation produced non-finite values or MuJoCo warnings."""
+
+
+class _MemberLoads(Hook):
+    """Samples what the bench recorder does not: cushion and joint loads, and the health.
+
+    The cushion force of a leg is the force of its slide's limit constraint (MuJoCo's
+    ``efc_force`` rows of type joint limit); the joint reactions come from
+    :meth:`BenchPhysics.joint_reaction_forces_n`.
+    """
+
+    def __init__(self, physics: BenchPhysics, capacity: int) -> None:
+        m = physics.model
+        self._leg_of_joint = np.full(m.njnt, -1)
+        self._leg_of_joint[[m.joint(n).id for n in names.LEG_SLIDES]] = np.arange(LEG_COUNT)
+        self.cushion_n = np.zeros((capacity, LEG_COUNT))
+        self.base_n = np.zeros((capacity, LEG_COUNT))
+        self.platform_n = np.zeros((capacity, LEG_COUNT))
+        self.count = 0
+
+    def after_step(self, physics: BenchPhysics) -> None:
+        k = self.count
+        if k < self.cushion_n.shape[0]:
+            d = physics.data
+            rows = np.flatnonzero(
+                d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT
+            )
+            legs = self._leg_of_joint[d.efc_id[rows]]
+            mine = legs >= 0
+            np.add.at(self.cushion_n[k], legs[mine], np.abs(d.efc_force[rows[mine]]))
+            base, platform = physics.joint_reaction_forces_n()
+            self.base_n[k] = np.linalg.norm(base, axis=1)
+            self.platform_n[k] = np.linalg.norm(platform, axis=1)
+            self.count = k + 1
+        if not physics.is_finite():
+            raise BenchDivergedError(f"the simulation diverged at t = {physics.time_s:.3f} s")
+        # Reading the warnings is slow (a dict over every warning kind): every 50 periods.
+        if k % 50 == 0 and (warnings := physics.warning_counts()):
+            raise BenchDivergedError(f"MuJoCo warnings at t = {physics.time_s:.3f} s: {warnings}")
+
+
+def head_acceleration(log: BenchLog) -> np.ndarray:
+    """Magnitude of the cab acceleration at the pilot's head (M,) [m/s²], from a bench log.
+
+    The accelerometer reads the specific force f = Rᵀ(a − g) in platform axes, so the
+    acceleration in the base frame is a = R f + g, g = (0, 0, g) (z down); at rest, 0.
+    """
+    rotation = platform_rotation(*log.platform_pose[:, 3:].T)
+    acceleration = np.einsum("nij,nj->ni", rotation, log.specific_force_m_s2)
+    return np.linalg.norm(acceleration + _GRAVITY, axis=1)
+
+
+def _low_pass(series: np.ndarray, corner_hz: float, period_s: float) -> np.ndarray:
+    """A causal 4-pole Butterworth low-pass, started at rest on the first sample."""
+    if series.size == 0:
+        return series
+    sos = signal.butter(4, corner_hz, fs=1.0 / period_s, output="sos")
+    return signal.sosfilt(sos, series, zi=signal.sosfilt_zi(sos) * series[0])[0]
+
+
+# ---------------------------------------------------------------------------------------
+# One scenario
+
+_WORKER = threading.local()
+
+
+def _bench(geometry: HexapodGeometry) -> BenchPhysics:
+    """The bench of ``geometry`` for this worker thread, compiled once and reused."""
+    cached = getattr(_WORKER, "bench", None)
+    if cached is None or cached.geometry != geometry:
+        cached = BenchPhysics(geometry)
+        _WORKER.bench = cached
+    return cached
+
+
+@dataclass(frozen=True, eq=False)
+class _ScenarioTask:
+    """Everything a worker needs for one scenario (small: the trajectory segment only)."""
+
+    scenario: FaultScenario
+    geometry: HexapodGeometry
+    settings: CampaignSettings
+    t_s: np.ndarray
+    poses: np.ndarray
+    rrd_path: str | None
+
+
+def _task(
+    scenario: FaultScenario,
+    geometry: HexapodGeometry,
+    trajectory: SimulatorTrajectory,
+    settings: CampaignSettings,
+    rrd_dir: str | Path | None,
+) -> _ScenarioTask:
+    """Cut the scenario's segment out of the trajectory (run time 0 = its start)."""
+    scenario.fault.check_within(settings.duration_s)
+    t = trajectory.t_s
+    start, end = scenario.start_s, scenario.start_s + settings.duration_s
+    if start < t[0] - 1e-9 or end > t[-1] + 1e-9:
+        raise CampaignError(
+            f"{scenario.name}: run [{start:g}, {end:g}] s lies outside the trajectory "
+            f"[{t[0]:g}, {t[-1]:g}] s"
+        )
+    inner = t[(t > start) & (t < end)]
+    times = np.concatenate([[start], inner, [end]])
+    poses = interpolate_poses(t, trajectory.pose, times)
+    # The bench starts at rest: blend from rest at the first pose into the trajectory
+    # over the first half of the lead, with a smoothstep (zero rate at both ends).
+    blend = np.clip((times - start) / (0.5 * settings.lead_s), 0.0, 1.0)[:, None]
+    poses = poses[0] + (3.0 * blend**2 - 2.0 * blend**3) * (poses - poses[0])
+    rrd = None if rrd_dir is None else str(Path(rrd_dir) / f"{scenario.name}.rrd")
+    return _ScenarioTask(scenario, geometry, settings, times, poses, rrd)
+
+
+def _judge(
+    task: _ScenarioTask,
+    log: BenchLog,
+    loads: _MemberLoads,
+    safety: _SafetyHook | None,
+    physics: BenchPhysics,
+    driver: TrajectoryDriver,
+) -> dict[str, Any]:
+    settings, limits = task.settings, task.settings.limits
+    rating = physics.force_rating_n
+    low, high = physics.stroke_limits_m()
+    trip = None if safety is None else safety.trip
+    manifest = _manifest_time(task.scenario.fault, driver, settings)
+    latency = None if trip is None or manifest is None else max(trip.time_s - manifest, 0.0)
+    head = _low_pass(head_acceleration(log), limits.head_acceleration_filter_hz,
+                     settings.control_period_s)
+    n = loads.count
+    departure = np.abs(log.leg_lengths_m - _commanded(log, safety, driver, physics.timestep_s))
+    peaks = {
+        "peak_servo_force_n": float(np.max(np.abs(log.leg_forces_n))),
+        "peak_cushion_force_n": float(np.max(loads.cushion_n[:n])),
+        "peak_base_reaction_n": float(np.max(loads.base_n[:n])),
+        "peak_platform_reaction_n": float(np.max(loads.platform_n[:n])),
+        "peak_head_acceleration_m_s2": float(np.max(head)),
+        "peak_uncommanded_motion_m": float(np.nanmax(departure)),
+        "min_leg_length_m": float(np.min(log.leg_lengths_m)),
+        "max_leg_length_m": float(np.max(log.leg_lengths_m)),
+    }
+    checks = {
+        "detected": latency is not None and latency <= limits.detection_latency_bound_s,
+        "tracking": peaks["peak_uncommanded_motion_m"] <= limits.uncommanded_motion_m,
+        "servo_force": peaks["peak_servo_force_n"] <= rating * (1.0 + 1e-6),
+        "cushion_load": peaks["peak_cushion_force_n"] <= limits.cushion_load_factor * rating,
+        "joint_load": max(peaks["peak_base_reaction_n"], peaks["peak_platform_reaction_n"])
+        <= limits.joint_load_factor * rating,
+        "head_acceleration": peaks["peak_head_acceleration_m_s2"]
+        <= limits.head_acceleration_limit_m_s2,
+        "stops": low - limits.cushion_travel_m <= peaks["min_leg_length_m"]
+        and peaks["max_leg_length_m"] <= high + limits.cushion_travel_m,
+        "finite": log.finite and not log.warnings
+        and bool(np.all(np.isfinite(log.leg_lengths_m))),
+        "parked": safety is not None and _parked(log, safety, physics, limits),
+    }
+    return {
+        **peaks,
+        "manifest_s": manifest,
+        "detected_s": None if trip is None else trip.time_s,
+        "detection_latency_s": latency,
+        "monitor": None if trip is None else trip.monitor,
+        "isolated_leg": None if trip is None else trip.leg,
+        "checks": tuple((name, bool(checks[name])) for name in CHECKS),
+    }
+
+
+def _manifest_time(fault: Fault, driver: TrajectoryDriver,
+                   settings: CampaignSettings) -> float | None:
+    """When the fault becomes visible to a motion monitor [s, run clock].
+
+    A runaway or a loss of pressure moves the leg at once: its onset. A valve-0 locks
+    the leg where it is asked to be; it shows, and matters, only once the command moves
+    on, by the tracking threshold in length or in velocity. None if it never does.
+    """
+    if fault.type != "valve-0":
+        return fault.time_s
+    period = settings.control_period_s
+    lengths = driver.period_end_lengths_m[:, fault.leg]
+    onset = max(round(fault.time_s / period) - 1, 0)
+    rate = np.diff(lengths, prepend=lengths[0]) / period
+    shown = (np.abs(lengths - lengths[onset]) > settings.safety.tracking_error_limit_m) | (
+        np.abs(rate) > settings.safety.velocity_tracking_limit_m_s
+    )
+    shown[:onset] = False
+    index = np.flatnonzero(shown)
+    return None if index.size == 0 else max(float((index[0] + 1) * period), fault.time_s)
+
+
+def _commanded(log: BenchLog, safety: _SafetyHook | None, driver: TrajectoryDriver,
+               timestep_s: float) -> np.ndarray:
+    """What each leg was commanded at each log sample: the trajectory's lengths, then
+    after a trip the park profile (NaN for the bypassed leg, which is left free)."""
+    # Row k holds the readings after period k, whose commanded end is row k of the driver.
+    count = log.time_s.size
+    commanded = driver.period_end_lengths_m[:count].copy()
+    trip = None if safety is None else safety.trip
+    if safety is not None and trip is not None:
+        ends = log.time_s + timestep_s
+        after = np.flatnonzero(ends > trip.time_s + 1e-9)
+        for k in after:
+            commanded[k] = safety.response.setpoints_m(float(ends[k]))
+        if trip.leg is not None:
+            commanded[after, trip.leg] = np.nan
+    return commanded
+
+
+def _parked(log: BenchLog, safety: _SafetyHook, physics: BenchPhysics,
+            limits: ScenarioLimits) -> bool:
+    """At the end: park profile done, powered legs at park length, the isolated leg on or
+    above its lower cushion, every leg at rest."""
+    response = safety.response
+    if response.trip is None or response.profile is None:
+        return False
+    if physics.time_s < response.trip.time_s + response.profile.duration_s:
+        return False
+    low, _ = physics.stroke_limits_m()
+    park = response.park_length_m
+    lengths, speeds = log.leg_lengths_m[-1], np.abs(log.leg_velocities_m_s[-1])
+    powered = np.ones(LEG_COUNT, dtype=bool)
+    if response.isolated_leg is not None:
+        powered[response.isolated_leg] = False
+        isolated = lengths[response.isolated_leg]
+        if not low - limits.cushion_travel_m <= isolated <= park + limits.park_tolerance_m:
+            return False
+    return bool(np.all(np.abs(lengths[powered] - park) <= limits.park_tolerance_m)
+                and np.all(speeds <= limits.park_speed_m_s))
+
+
+def _run_task(task: _ScenarioTask, extra_hooks: Sequence[Hook] = ()) -> ScenarioResult:
+    scenario, settings = task.scenario, task.settings
+    result = ScenarioResult(scenario.name, scenario.fault, scenario.phase.name,
+                            scenario.safety_enabled, rrd_path=task.rrd_path)
+    physics = _bench(task.geometry)
+    period = settings.control_period_s
+    driver = TrajectoryDriver(task.geometry, task.t_s, task.poses, period)
+    physics.reset(driver.initial_pose)
+    run = Scenario(physics, [], settings.duration_s, period)
+    loads = _MemberLoads(physics, run.control_count)
+    recorder = BenchRecorder(physics, run.control_count, task.rrd_path)
+    safety = (_SafetyHook(settings.safety, physics, driver, period)
+              if scenario.safety_enabled else None)
+    run.hooks = [driver, *([safety] if safety else []), _FaultHook(scenario.fault), loads,
+                 *extra_hooks, recorder]
+    try:
+        run.run()
+    except Exception as err:  # the recorder has written what there was; report it
+        return dataclasses.replace(result, error=f"{type(err).__name__}: {err}")
+    assert recorder.log is not None
+    return dataclasses.replace(result, **_judge(task, recorder.log, loads, safety, physics, driver))
+
+
+def run_scenario(
+    scenario: FaultScenario,
+    geometry: HexapodGeometry,
+    trajectory: SimulatorTrajectory,
+    settings: CampaignSettings | None = None,
+    rrd_dir: str | Path | None = None,
+    extra_hooks: Sequence[Hook] = (),
+) -> ScenarioResult:
+    """Run one fault scenario on the bench, in this process.
+
+    Parameters
+    ----------
+    scenario : FaultScenario
+    geometry : models.HexapodGeometry
+    trajectory : washout.SimulatorTrajectory
+        The whole trajectory; the run uses the segment from ``scenario.start_s``.
+    settings : CampaignSettings, optional
+    rrd_dir : path, optional
+        Write ``<scenario name>.rrd`` here (complete even when the run raises).
+    extra_hooks : sequence of bench.scenario.Hook
+        More hooks, called after the fault and load hooks (instrumentation, tests).
+
+    Returns
+    -------
+    ScenarioResult
+        With ``error`` set, instead of raising, when the run failed mid-way.
+    """
+    task = _task(scenario, geometry, trajectory, settings or CampaignSettings(), rrd_dir)
+    return _run_task(task, extra_hooks)
+
+
+def _run_or_report(task: _ScenarioTask | ScenarioResult) -> ScenarioResult:
+    return task if isinstance(task, ScenarioResult) else _run_task(task)
+
+
+def run_campaign(
+    geometry: HexapodGeometry,
+    trajectory: SimulatorTrajectory,
+    scenarios: Sequence[FaultScenario],
+    settings: CampaignSettings | None = None,
+    *,
+    rrd_dir: str | Path | None = None,
+    scheduler: Any = None,
+    workers: int | None = None,
+    progress: bool = False,
+) -> list[ScenarioResult]:
+    """Run fault scenarios in parallel; a failed scenario is reported, the rest go on.
+
+    Parameters
+    ----------
+    geometry : models.HexapodGeometry
+    trajectory : washout.SimulatorTrajectory
+    scenarios : sequence of FaultScenario
+        For example :func:`scenario_matrix` of :func:`select_phases`.
+    settings : CampaignSettings, optional
+        Run length, safety parameters and limits.
+    rrd_dir : path, optional
+        Write one ``.rrd`` per scenario here.
+    scheduler : str or dask Client or cluster, optional
+        Run on a Dask distributed cluster; default: local processes.
+    workers : int, optional
+        Local worker processes (default: all cores; 1 runs serially here).
+    progress : bool
+        Print a progress line per finished scenario on stderr.
+
+    Returns
+    -------
+    list of ScenarioResult
+        In the order of ``scenarios``; failures carry ``error``.
+    """
+    settings = settings or CampaignSettings()
+    tasks: list[_ScenarioTask | ScenarioResult] = []
+    for scenario in scenarios:
+        try:
+            tasks.append(_task(scenario, geometry, trajectory, settings, rrd_dir))
+        except InputError as err:  # e.g. a fault time outside the run: reported, not run
+            tasks.append(ScenarioResult(scenario.name, scenario.fault, scenario.phase.name,
+                                        scenario.safety_enabled, error=str(err)))
+    outcomes = run_parallel(_run_or_report, tasks, workers=workers, scheduler=scheduler,
+                            progress=progress, label="faults")
+    results = []
+    for scenario, outcome in zip(scenarios, outcomes, strict=True):
+        if outcome.ok:
+            results.append(outcome.value)
+        else:
+            results.append(ScenarioResult(scenario.name, scenario.fault, scenario.phase.name,
+                                          scenario.safety_enabled, error=outcome.error))
+    return results

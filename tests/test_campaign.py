@@ -1,0 +1,148 @@
+"""Tests of bench.campaign: the matrix, phases, verdict plumbing, failures and Dask."""
+
+import dataclasses
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from bench.campaign import (
+    CHECKS,
+    CampaignError,
+    CampaignSettings,
+    FaultScenario,
+    ScenarioLimits,
+    TrajectoryPhase,
+    head_acceleration,
+    run_campaign,
+    run_scenario,
+    scenario_matrix,
+    select_phases,
+)
+from bench.faults import Fault, FaultError
+from bench.rerun_log import read_events
+from bench.scenario import Hook
+from models import inverse_kinematics, load_geometry
+from washout.simulator_trajectory import SimulatorTrajectory
+
+GEOMETRY = load_geometry()
+SHORT = CampaignSettings(lead_s=0.3, duration_s=1.5)
+
+
+def _sine_trajectory(duration_s=8.0, dt=0.01):
+    """Heave 2 cm at 0.5 Hz plus pitch 2° at 0.3 Hz: analytic rates and accelerations."""
+    t = np.arange(0.0, duration_s, dt)
+    pose, vel, acc = (np.zeros((t.size, 6)) for _ in range(3))
+    for dof, amp, hz in ((2, 0.02, 0.5), (4, np.radians(2.0), 0.3)):
+        w = 2 * np.pi * hz
+        pose[:, dof], vel[:, dof], acc[:, dof] = (
+            amp * np.sin(w * t), amp * w * np.cos(w * t), -amp * w**2 * np.sin(w * t))
+    return SimulatorTrajectory(t, pose, vel, acc)
+
+
+TRAJECTORY = _sine_trajectory()
+
+
+def test_matrix_covers_every_type_leg_phase_and_safety_once():
+    scenarios = scenario_matrix(GEOMETRY, TRAJECTORY, settings=SHORT)
+    assert len(scenarios) == 3 * 6 * 2 * 2
+    assert len({s.name for s in scenarios}) == len(scenarios)
+    safe = [s for s in scenarios if s.safety_enabled]
+    assert {(s.fault.type, s.fault.leg, s.phase.name) for s in safe} == {
+        (t, leg, p) for t in ("runaway", "valve-0", "loss-of-pressure") for leg in range(6)
+        for p in ("fast", "far")}
+    assert {s.fault.direction for s in safe if s.phase.name == "fast"} == {1}
+    assert {s.fault.direction for s in safe if s.phase.name == "far"} == {-1}
+
+
+def test_phases_against_the_legs_own_motion():
+    settings = CampaignSettings(lead_s=0.3, duration_s=1.5)
+    for leg in (0, 3):
+        fast, far = select_phases(GEOMETRY, TRAJECTORY, leg, settings)
+        lengths = inverse_kinematics(GEOMETRY, TRAJECTORY.pose)[:, leg]
+        t = TRAJECTORY.t_s
+        valid = (t >= 0.3) & (t <= t[-1] - 1.2)
+        speed = np.abs(np.gradient(lengths, t))
+        # Independent: finite-difference leg speed; the chosen moment is within one
+        # sample of its maximum over the valid window.
+        assert speed[np.searchsorted(t, fast.time_s)] >= 0.98 * speed[valid].max()
+        excursion = np.abs(lengths - GEOMETRY.neutral_leg_lengths_m[leg])
+        assert excursion[np.searchsorted(t, far.time_s)] >= 0.98 * excursion[
+            valid & (np.abs(t - fast.time_s) >= 1.5)].max()
+    with pytest.raises(CampaignError, match="shorter than one fault run"):
+        select_phases(GEOMETRY, _sine_trajectory(1.0), 0, settings)
+
+
+def test_head_acceleration_is_zero_at_rest_in_any_attitude():
+    angles = np.array([[0.1, -0.2, 0.3], [0.0, 0.35, -1.0]])
+    rotation = Rotation.from_euler("ZYX", angles[:, ::-1])
+    specific_force = rotation.inv().apply([0.0, 0.0, -9.80665])  # f = Rᵀ(0 − g)
+    log = SimpleNamespace(platform_pose=np.hstack([np.zeros((2, 3)), angles]),
+                          specific_force_m_s2=specific_force)
+    np.testing.assert_allclose(head_acceleration(log), 0.0, atol=1e-12)
+    log.specific_force_m_s2 = specific_force + rotation.inv().apply([3.0, 0.0, 4.0])
+    np.testing.assert_allclose(head_acceleration(log), 5.0, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("cls", "kwargs", "match"),
+    [
+        (ScenarioLimits, {"detection_latency_bound_s": 0.0}, "detection_latency_bound_s"),
+        (ScenarioLimits, {"cushion_load_factor": 0.5}, r"cushion_load_factor must be in \[1"),
+        (CampaignSettings, {"lead_s": 4.0, "duration_s": 3.0}, r"lead_s must be in \[0, 3\)"),
+        (CampaignSettings, {"control_period_s": 0.0}, "control_period_s"),
+    ],
+)
+def test_bad_settings_are_rejected(cls, kwargs, match):
+    with pytest.raises(CampaignError, match=match):
+        cls(**kwargs)
+
+
+def test_fault_time_outside_the_run_is_rejected():
+    phase = TrajectoryPhase("fast", 2.0)
+    with pytest.raises(FaultError, match="inside the run"):
+        run_scenario(FaultScenario(Fault("runaway", 0, 1.5), phase), GEOMETRY, TRAJECTORY,
+                     SHORT)
+
+
+class _Explode(Hook):
+    """Raises once the run passes a given time."""
+
+    def __init__(self, at_s):
+        self.at_s = at_s
+
+    def after_step(self, physics):
+        if physics.time_s >= self.at_s:
+            raise RuntimeError("bench exploded")
+
+
+def test_a_scenario_that_raises_leaves_a_complete_recording_with_the_fault(tmp_path):
+    scenario = FaultScenario(Fault("runaway", 2, 0.3), TrajectoryPhase("fast", 2.0))
+    result = run_scenario(scenario, GEOMETRY, TRAJECTORY, SHORT, rrd_dir=tmp_path,
+                          extra_hooks=[_Explode(0.5)])
+    assert result.error == "RuntimeError: bench exploded"
+    assert not result.passed
+    texts = [text for _, text in read_events(result.rrd_path)]
+    assert texts[0] == "[fault] runaway-leg2+@0.30s sets in"
+    assert any(text.startswith("[detection]") for text in texts)
+    assert texts[-1] == "[error] run stopped: RuntimeError: bench exploded"
+
+
+def test_campaign_reports_failures_and_goes_on_on_a_dask_local_cluster(tmp_path):
+    from dask.distributed import LocalCluster
+
+    good = FaultScenario(Fault("loss-of-pressure", 1, 0.3), TrajectoryPhase("fast", 2.0))
+    unguarded = dataclasses.replace(good, safety_enabled=False)
+    outside = FaultScenario(Fault("runaway", 0, 0.3), TrajectoryPhase("late", 7.9))
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+        results = run_campaign(GEOMETRY, TRAJECTORY, [good, outside, unguarded], SHORT,
+                               rrd_dir=tmp_path, scheduler=cluster.scheduler_address)
+    assert [r.name for r in results] == [good.name, outside.name, unguarded.name]
+    assert "lies outside the trajectory" in results[1].error
+    assert results[0].error is None and results[0].passed, results[0].to_dict()
+    assert tuple(name for name, _ in results[0].checks) == CHECKS
+    assert results[2].error is None and not results[2].passed and results[2].exceeded
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        f"{s.name}.rrd" for s in (good, unguarded))
+    assert results[0].to_dict()["checks"]["detected"] is True
