@@ -19,11 +19,11 @@ from pilot.aircraft import Aircraft, require_axis, require_task
 from pilot.loop import (
     NYQUIST_OMEGA_RAD_S,
     LoopMetrics,
+    LoopResponse,
     MotionCueing,
-    _Loop,
-    _stable,
-    _variances,
     evaluate_loop,
+    loop_variances,
+    nyquist_stable,
 )
 from pilot.pilot_model import PilotModel, PilotParameterError, PilotWeights
 
@@ -88,13 +88,13 @@ def adapt_weights(
     require_feedback(feedback)
     free = np.array([True, True, feedback == "visual-motion" or cueing is not None])
     settings = aircraft.task_settings(axis, task)
-    signal = _Loop(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
-    nyquist = _Loop(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
+    signal = LoopResponse(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
+    nyquist = LoopResponse(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
     unstable_poles = aircraft.unstable_pole_count(axis)
     amplitudes = settings.signal.amplitudes_rad
 
     def cost(weights: np.ndarray) -> np.ndarray:
-        var_e, var_u, var_du = _variances(signal, weights, task, amplitudes)
+        var_e, var_u, var_du = loop_variances(signal, weights, task, amplitudes)
         return var_e + settings.Q * var_u + settings.R * var_du
 
     def full(x: np.ndarray) -> np.ndarray:
@@ -104,7 +104,7 @@ def adapt_weights(
 
     def objective(x: np.ndarray) -> float:
         weights = full(np.clip(x, 0.0, WEIGHT_BOUND))
-        if not _stable(nyquist, weights, unstable_poles):
+        if not nyquist_stable(nyquist, weights, unstable_poles):
             return _UNSTABLE_COST
         return float(cost(weights))
 
@@ -114,7 +114,7 @@ def adapt_weights(
     starts = []
     for chunk in range(0, len(ranked), _CHUNK):
         candidates = ranked[chunk:chunk + _CHUNK]
-        starts.extend(candidates[_stable(nyquist, full(candidates), unstable_poles)])
+        starts.extend(candidates[nyquist_stable(nyquist, full(candidates), unstable_poles)])
         if len(starts) >= _STARTS:
             starts = starts[:_STARTS]
             break

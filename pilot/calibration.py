@@ -20,7 +20,7 @@ from scipy import optimize
 
 from pilot.adaptation import adapt_weights
 from pilot.aircraft import Aircraft
-from pilot.loop import _Loop, _variances
+from pilot.loop import LoopResponse, loop_variances
 from pilot.multisine import Multisine, TaskSettings
 from pilot.pilot_model import PilotWeights
 
@@ -36,11 +36,11 @@ LOG_HARMONICS = tuple(int(n) for n in np.unique(np.rint(np.logspace(0.0, np.log1
 def optimality_weights_qr(aircraft: Aircraft, axis: str, task: str, target: PilotWeights,
                           signal: Multisine) -> tuple[float, float, float]:
     """(Q, R, residual) that make ``target`` satisfy J's optimality conditions best."""
-    loop = _Loop(aircraft, axis, None, None, signal.omega_rad_s)
+    loop = LoopResponse(aircraft, axis, None, None, signal.omega_rad_s)
     w, step = target.array, 1e-6
     probes = np.concatenate([w + step * np.eye(3), w - step * np.eye(3)])
     grads = [(v[:3] - v[3:]) / (2 * step)
-             for v in _variances(loop, probes, task, signal.amplitudes_rad)]
+             for v in loop_variances(loop, probes, task, signal.amplitudes_rad)]
     grad_e, grad_u, grad_du = grads
     free = w > 0.0
     scale = np.max(np.abs(grad_e))

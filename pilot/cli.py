@@ -98,7 +98,7 @@ def _table(args: argparse.Namespace) -> int:
     aircraft = load_aircraft(args.aircraft)
     conditions = _extra_conditions(args)
     rows = pilot_table(aircraft, conditions, progress=True)
-    _print(args, rows, format_table(rows))
+    _print(args, rows, f"{_modes_text(aircraft)}\n\n{format_table(rows)}")
     if args.plot:
         out = Path(args.plot)
         written = [plot_aircraft_bode(aircraft, out / "aircraft_bode.png")]
@@ -110,17 +110,20 @@ def _table(args: argparse.Namespace) -> int:
     return 0
 
 
+def _modes_text(aircraft) -> str:
+    lines = [f"{aircraft.name}: poles and modes"]
+    for axis in AXES:
+        for m in aircraft.modes(axis):
+            kind = "unstable" if m["unstable"] else "stable"
+            extra = f", doubles in {m['time_to_double_s']:.2f} s" if m["unstable"] else ""
+            lines.append(f"  {axis}: pole {m['pole_real']:+.4f}{m['pole_imag']:+.4f}j  "
+                         f"ω={m['omega_rad_s']:.3f} rad/s ζ={m['damping']:.3f} ({kind}{extra})")
+    return "\n".join(lines)
+
+
 def _modes(args: argparse.Namespace) -> int:
     from pilot.aircraft import load_aircraft
 
     aircraft = load_aircraft(args.aircraft)
-    data = {axis: aircraft.modes(axis) for axis in AXES}
-    lines = []
-    for axis, modes in data.items():
-        for m in modes:
-            kind = "unstable" if m["unstable"] else "stable"
-            extra = f", doubles in {m['time_to_double_s']:.2f} s" if m["unstable"] else ""
-            lines.append(f"{axis}: pole {m['pole_real']:+.4f}{m['pole_imag']:+.4f}j  "
-                         f"ω={m['omega_rad_s']:.3f} rad/s ζ={m['damping']:.3f} ({kind}{extra})")
-    _print(args, data, "\n".join(lines))
+    _print(args, {axis: aircraft.modes(axis) for axis in AXES}, _modes_text(aircraft))
     return 0

@@ -39,8 +39,11 @@ from pilot.validation import require_range
 
 __all__ = [
     "LoopMetrics",
+    "LoopResponse",
     "MotionCueing",
     "evaluate_loop",
+    "loop_variances",
+    "nyquist_stable",
     "pilot_response",
 ]
 
@@ -106,8 +109,12 @@ class LoopMetrics:
         return out
 
 
-class _Loop:
-    """Frequency responses of one aircraft axis, pilot and cueing on a grid."""
+class LoopResponse:
+    """Frequency responses of one aircraft axis, pilot and cueing on a grid.
+
+    Vectorised over weights: :meth:`pilot` and :meth:`characteristic` take
+    weights of shape (..., 3) (W_C_att, W_C_rate, W_SCC).
+    """
 
     def __init__(self, aircraft: Aircraft, axis: str, pilot: PilotModel | None,
                  cueing: MotionCueing | None, omega: np.ndarray) -> None:
@@ -156,13 +163,20 @@ def _encirclements(values: np.ndarray) -> np.ndarray:
     return np.rint((phase[..., -1] - phase[..., 0]) / np.pi).astype(int)
 
 
-def _stable(nyquist: _Loop, weights: np.ndarray, unstable_poles: int) -> np.ndarray:
-    """Closed-loop stability by the Nyquist count, for weights of shape (..., 3)."""
+def nyquist_stable(nyquist: LoopResponse, weights: np.ndarray,
+                   unstable_poles: int) -> np.ndarray:
+    """Closed-loop stability by the Nyquist count, for weights of shape (..., 3).
+
+    ``nyquist`` must be built on a grid from 0 to where |L| ≪ 1
+    (``NYQUIST_OMEGA_RAD_S``); ``unstable_poles`` is the aircraft's count.
+    """
     # Z = P − N: closed-loop RHP roots = open-loop RHP poles − CCW encirclements.
     return unstable_poles - _encirclements(nyquist.characteristic(weights)) == 0
 
 
-def _variances(loop: _Loop, weights: np.ndarray, task: str, amplitudes: np.ndarray):
+def loop_variances(loop: LoopResponse, weights: np.ndarray, task: str,
+                   amplitudes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """σ_e², σ_u², σ_u̇² for weights (..., 3) from multisine ``amplitudes`` on ``loop.omega``."""
     hp = loop.pilot(weights, task)
     sens = 1.0 / (1.0 + hp * loop.plant)
     power = amplitudes**2 / 2.0
@@ -172,7 +186,7 @@ def _variances(loop: _Loop, weights: np.ndarray, task: str, amplitudes: np.ndarr
     return var_e, var_u, var_du
 
 
-def _margins(loop: _Loop, weights: np.ndarray, task: str) -> tuple[float, float]:
+def _margins(loop: LoopResponse, weights: np.ndarray, task: str) -> tuple[float, float]:
     """Highest gain crossover of L on the grid and its phase margin [rad/s, deg].
 
     The crossing is interpolated linearly in log|L| versus log ω between grid
@@ -225,13 +239,13 @@ def evaluate_loop(
     require_task(task)
     w = _weights_array(weights)
     settings = aircraft.task_settings(axis, task)
-    signal = _Loop(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
-    nyquist = _Loop(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
-    stable = bool(_stable(nyquist, w, aircraft.unstable_pole_count(axis)))
-    crossover, margin = _margins(_Loop(aircraft, axis, pilot, cueing, MARGIN_OMEGA_RAD_S), w,
+    signal = LoopResponse(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
+    nyquist = LoopResponse(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
+    stable = bool(nyquist_stable(nyquist, w, aircraft.unstable_pole_count(axis)))
+    crossover, margin = _margins(LoopResponse(aircraft, axis, pilot, cueing, MARGIN_OMEGA_RAD_S), w,
                                  task)
     if stable:
-        var_e, var_u, var_du = _variances(signal, w, task, settings.signal.amplitudes_rad)
+        var_e, var_u, var_du = loop_variances(signal, w, task, settings.signal.amplitudes_rad)
         cost = float(var_e + settings.Q * var_u + settings.R * var_du)
         std_e, std_u = math.degrees(math.sqrt(var_e)), math.sqrt(var_u)
     else:
@@ -256,5 +270,5 @@ def pilot_response(
     """
     require_axis(axis)
     require_task(task)
-    loop = _Loop(aircraft, axis, pilot, cueing, np.atleast_1d(omega_rad_s))
+    loop = LoopResponse(aircraft, axis, pilot, cueing, np.atleast_1d(omega_rad_s))
     return loop.pilot(_weights_array(weights), task)

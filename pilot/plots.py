@@ -29,9 +29,12 @@ def _figure(title: str):
     return plt, fig, axes
 
 
-def _bode(mag_ax, phase_ax, response: np.ndarray, label: str) -> None:
-    mag_ax.semilogx(OMEGA_RAD_S, 20.0 * np.log10(np.abs(response)), label=label)
-    phase_ax.semilogx(OMEGA_RAD_S, np.degrees(np.unwrap(np.angle(response))), label=label)
+def _bode(mag_ax, phase_ax, response: np.ndarray, label: str, **style) -> str:
+    (line,) = mag_ax.semilogx(OMEGA_RAD_S, 20.0 * np.log10(np.abs(response)), label=label,
+                              **style)
+    phase_ax.semilogx(OMEGA_RAD_S, np.degrees(np.unwrap(np.angle(response))), label=label,
+                      color=line.get_color(), **{k: v for k, v in style.items() if k != "color"})
+    return line.get_color()
 
 
 def _save(plt, fig, axes, path: Path) -> Path:
@@ -70,6 +73,7 @@ def plot_pilot_bode(
 
     ``rows`` are table rows (``pilot.table.pilot_table``); a condition other than
     'visual' and 'visual-motion' is drawn with its cueing from ``conditions``.
+    Rows with the paper's values also get a dashed curve with Table 1's weights.
     """
     conditions = dict(conditions or {})
     plt, fig, axes = _figure(f"{aircraft.name}: adapted pilot model, {task} task (Fig. 10)")
@@ -80,6 +84,12 @@ def plot_pilot_bode(
             weights = PilotWeights(**row["weights"])
             response = pilot_response(aircraft, axis, task, weights, OMEGA_RAD_S,
                                       cueing=conditions.get(row["feedback"]))
-            _bode(axes[0, col], axes[1, col], response, str(row["feedback"]))
+            color = _bode(axes[0, col], axes[1, col], response, str(row["feedback"]))
+            if row.get("paper"):
+                published = PilotWeights(**row["paper"]["weights"])
+                response = pilot_response(aircraft, axis, task, published, OMEGA_RAD_S,
+                                          cueing=conditions.get(row["feedback"]))
+                _bode(axes[0, col], axes[1, col], response, f"{row['feedback']} (Table 1 weights)",
+                      color=color, linestyle="--", linewidth=1.0)
         axes[0, col].set_title(axis)
     return _save(plt, fig, axes, Path(path))

@@ -1,5 +1,6 @@
 """Aircraft files (Eq. 7): poles and modes, the reader and its validators."""
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -68,6 +69,42 @@ def test_improper_transfer_function_is_named(flyer, tmp_path):
 def test_unknown_shipped_name_lists_the_shipped_ones():
     with pytest.raises(AircraftError, match="wright_flyer"):
         load_aircraft("concorde")
+
+
+def _key_paths(mapping, prefix=()):
+    for key, value in mapping.items():
+        yield (*prefix, key)
+        if isinstance(value, dict):
+            yield from _key_paths(value, (*prefix, key))
+
+
+FLYER_MAPPING = parameters_to_mapping(load_aircraft())
+KEY_PATHS = sorted(_key_paths(FLYER_MAPPING))
+values = st.one_of(st.none(), st.text(max_size=5), st.integers(-5, 5), st.booleans(),
+                   st.floats(-1e3, 1e3, allow_nan=False), st.lists(st.floats(-3, 3), max_size=3))
+
+
+@given(path=st.sampled_from(KEY_PATHS), value=values)
+def test_reader_loads_or_names_the_key(tmp_path_factory, path, value):
+    """Delete (None) or replace one key of the shipped file: loads, or the error names it."""
+    mapping = copy.deepcopy(FLYER_MAPPING)
+    node = mapping
+    for key in path[:-1]:
+        node = node[key]
+    if value is None:
+        del node[path[-1]]
+    else:
+        node[path[-1]] = value
+    file = tmp_path_factory.mktemp("aircraft") / "plane.toml"
+    file.write_text(tomli_w.dumps(mapping))
+    try:
+        plane = load_aircraft(file)
+    except InputError as err:
+        assert path[-1] in str(err) and str(file) in str(err)
+    else:
+        # Only the pilot-model fields have defaults (the Wright Flyer pilot's).
+        assert value is not None or path[0] == "pilot"
+        assert plane.transfer_function("pitch").poles().size >= 1
 
 
 coefficients = st.lists(st.floats(-100, 100, allow_nan=False), min_size=1, max_size=6)
