@@ -107,8 +107,8 @@ class Aircraft:
             )
             if num.size > den.size:
                 raise AircraftError(
-                    f"{axis}_numerator has degree {num.size - 1} > degree {den.size - 1} of "
-                    f"{axis}_denominator: improper transfer function"
+                    f"{axis}_numerator: improper transfer function (degree {num.size - 1} > "
+                    f"degree {den.size - 1} of {axis}_denominator)"
                 )
 
     def transfer_function(self, axis: str) -> control.TransferFunction:
