@@ -295,7 +295,7 @@ def concentric_joints(
     """
     def joint(radius: float, azimuth_deg: float, offset_rad: float, z: float) -> Vector3:
         angle = math.radians(azimuth_deg) + offset_rad
-        return (radius * math.cos(angle), radius * math.sin(angle), z)
+        return (float(radius * math.cos(angle)), float(radius * math.sin(angle)), float(z))
 
     bf, ba = base_radius_m
     pf, pa = platform_radius_m

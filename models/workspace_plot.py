@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from scipy import ndimage
 
 from models.geometry import HexapodGeometry
 from models.kinematics import leg_vectors
@@ -37,7 +38,9 @@ def workspace_slice(geometry: HexapodGeometry, envelope: MotionEnvelope, dofs: t
     """Feasibility on a grid of two DOFs through the envelope centre.
 
     Returns (u, v, mask): grid coordinates of the two DOFs [m or rad] spanning
-    ±extent semi-axes about the centre, and the (resolution, resolution) bool mask.
+    ±extent semi-axes about the centre, and the (resolution, resolution) bool
+    mask of the feasible region connected to the centre (islands that the
+    platform cannot reach without leaving the workspace are left out).
     """
     i, j = (POSE_DOFS.index(d) for d in dofs)
     centre, axes = envelope.center_array, envelope.semi_axes_array
@@ -46,11 +49,14 @@ def workspace_slice(geometry: HexapodGeometry, envelope: MotionEnvelope, dofs: t
     uu, vv = np.meshgrid(u, v)
     poses = np.tile(centre, (uu.size, 1))
     poses[:, i], poses[:, j] = uu.ravel(), vv.ravel()
-    return u, v, feasible(geometry, poses).reshape(uu.shape)
+    mask = feasible(geometry, poses).reshape(uu.shape)
+    labels, _ = ndimage.label(mask)
+    centre_label = labels[resolution // 2, resolution // 2]
+    return u, v, (labels == centre_label) & mask
 
 
-def _panel(ax, geometry, envelope, dofs, k, colour):
-    u, v, mask = workspace_slice(geometry, envelope, dofs)
+def _panel(ax, geometry, envelope, dofs, k, colour, extent):
+    u, v, mask = workspace_slice(geometry, envelope, dofs, extent=extent)
     i, j = (POSE_DOFS.index(d) for d in dofs)
     scale = [np.degrees(1.0) if d in ("phi", "theta", "psi") else 1.0 for d in dofs]
     ax.contourf(u * scale[0], v * scale[1], mask.astype(float), levels=[0.5, 1.5],
@@ -89,7 +95,7 @@ def _mechanism(ax_side, ax_top, geometry):
         ax.grid(alpha=0.3)
 
 
-def _figure(designs, envelope, slices, path, title, mechanism):
+def _figure(designs, envelope, slices, path, title, mechanism, extent):
     rows = len(slices) + (2 if mechanism else 0)
     fig, axes = plt.subplots(rows, len(designs), figsize=(5 * len(designs), 3.6 * rows),
                              squeeze=False)
@@ -97,7 +103,7 @@ def _figure(designs, envelope, slices, path, title, mechanism):
         k = workspace_objective(geometry, envelope).objective
         axes[0, col].set_title(f"{name}: k = {k:.3f}, stroke {geometry.stroke_m:.3g} m")
         for row, dofs in enumerate(slices):
-            _panel(axes[row, col], geometry, envelope, dofs, k, f"C{col}")
+            _panel(axes[row, col], geometry, envelope, dofs, k, f"C{col}", extent)
         if mechanism:
             _mechanism(axes[-2, col], axes[-1, col], geometry)
     fig.suptitle(title + "; dashed: envelope (k = 1), solid: scaled envelope (k)")
@@ -112,11 +118,11 @@ def plot_translation_workspace(designs: dict[str, HexapodGeometry], envelope: Mo
                                path: str | os.PathLike[str]) -> Path:
     """Fig. 13: translational workspace slices (rotations at the envelope centre) and geometry."""
     return _figure(designs, envelope, _TRANSLATION_SLICES, path,
-                   "Translational workspace (rotations at the envelope centre)", True)
+                   "Translational workspace (rotations at the envelope centre)", True, 1.3)
 
 
 def plot_rotation_slices(designs: dict[str, HexapodGeometry], envelope: MotionEnvelope,
                          path: str | os.PathLike[str]) -> Path:
     """Rotational workspace slices (translations at the envelope centre)."""
     return _figure(designs, envelope, _ROTATION_SLICES, path,
-                   "Rotational workspace (translations at the envelope centre)", False)
+                   "Rotational workspace (translations at the envelope centre)", False, 3.5)

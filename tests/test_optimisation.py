@@ -1,0 +1,99 @@
+import json
+
+import numpy as np
+import pytest
+
+from models.geometry import BASELINE_PATH, OPTIMISED_PATH, GeometryError, load_geometry
+from models.kinematics import static_leg_forces
+from models.optimisation import (
+    DESIGN_VARIABLES,
+    envelope_load_check,
+    layout_geometry,
+    layout_variables,
+    optimise_geometry,
+)
+from models.workspace import workspace_objective
+from washout.envelope import MotionEnvelope, load_envelope
+
+OPTIMISED_SUMMARY = OPTIMISED_PATH.with_suffix(".summary.json")
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    return load_geometry(BASELINE_PATH)
+
+
+@pytest.fixture(scope="module")
+def shipped_summary():
+    return json.loads(OPTIMISED_SUMMARY.read_text())
+
+
+def test_layout_variables_round_trip(baseline):
+    variables = layout_variables(baseline)
+    assert len(variables) == len(DESIGN_VARIABLES)
+    rebuilt = layout_geometry(baseline, variables, baseline.stroke_m)
+    np.testing.assert_allclose(rebuilt.base_joints, baseline.base_joints, atol=1e-6)
+    np.testing.assert_allclose(rebuilt.platform_joints, baseline.platform_joints, atol=1e-6)
+    assert rebuilt.leg_min_length_m == pytest.approx(baseline.leg_min_length_m, abs=1e-6)
+    # A longer stroke scales every length of the layout.
+    doubled = layout_geometry(baseline, variables, 2 * baseline.stroke_m)
+    np.testing.assert_allclose(doubled.base_joints, 2 * baseline.base_joints, atol=1e-6)
+
+
+def test_layout_variables_rejects_other_layouts(baseline):
+    joints = tuple((x, y, z - 0.05) for x, y, z in baseline.base_joints_m)
+    with pytest.raises(GeometryError, match="not a concentric layout"):
+        layout_variables(baseline.replace(base_joints_m=joints, neutral_height_m=0.65))
+
+
+def test_load_check_at_rest_is_the_static_force_over_rating(baseline):
+    envelope = MotionEnvelope(center=(0,) * 6, semi_axes=(0.05, 0.05, 0.05, 0.05, 0.05, 0.05))
+    force, velocity = envelope_load_check(baseline, envelope, 1.0)
+    poses = np.vstack([np.zeros(6), 0.05 * np.eye(6), -0.05 * np.eye(6)])
+    expected = np.max(np.abs(static_leg_forces(baseline, poses)))
+    assert force == pytest.approx(expected / baseline.actuator_force_rating_n, rel=1e-12)
+    assert velocity == 0.0
+    shaken = MotionEnvelope(center=(0,) * 6, semi_axes=(0.05,) * 6,
+                            max_velocity=(0.3,) * 6, max_acceleration=(0, 0, 9.80665, 0, 0, 0))
+    force2, velocity2 = envelope_load_check(baseline, shaken, 1.0)
+    assert force2 == pytest.approx(2 * force, rel=0.05)  # 1 g down-acceleration doubles it
+    assert velocity2 > 0.3 / baseline.actuator_velocity_rating_m_s * 0.5
+
+
+def test_reduced_budget_optimisation_improves_on_the_start(baseline):
+    envelope = load_envelope("washout/data/paper_table2_envelope.json")
+    result = optimise_geometry(baseline, envelope, max_iterations=6, population_size=6,
+                               directions=256, designs=2, seed=1)
+    start = workspace_objective(baseline, envelope).objective
+    best = result.designs[0]
+    assert best.objective.objective > start
+    assert best.geometry.stroke_m == pytest.approx(0.2, abs=1e-12)
+    assert best.force_ratio <= 1.0 and best.velocity_ratio <= 1.0
+    assert result.evaluations >= 6 * 6 * len(DESIGN_VARIABLES)
+    if len(result.designs) == 2:
+        low, high = np.array(list(DESIGN_VARIABLES.values())).T
+        a, b = (np.array(list(d.variables.values())) for d in result.designs)
+        assert np.linalg.norm((a - b) / (high - low)) >= 0.15
+
+
+def test_shipped_optimised_geometry_beats_baseline_by_30_percent(baseline, shipped_summary):
+    envelope = load_envelope(shipped_summary["envelope"])
+    optimised = load_geometry(OPTIMISED_PATH)
+    start = workspace_objective(baseline, envelope).objective
+    result = workspace_objective(optimised, envelope)
+    print(f"objective {start:.4f} -> {result.objective:.4f} ({result.objective / start - 1:+.1%})")
+    assert result.objective >= 1.30 * start
+    assert result.objective == pytest.approx(shipped_summary["designs"][0]["objective"], rel=1e-9)
+    assert optimised.stroke_m == pytest.approx(baseline.stroke_m, abs=1e-9)
+    force, velocity = envelope_load_check(optimised, envelope, min(result.objective, 1.0))
+    assert force <= 1.0 and velocity <= 1.0
+
+
+def test_stroke_auto_finds_a_shorter_stroke_that_contains_a_small_envelope(baseline):
+    small = MotionEnvelope(center=(0,) * 6, semi_axes=(0.03, 0.03, 0.03, 0.03, 0.03, 0.03))
+    assert workspace_objective(baseline, small).objective > 1.0
+    result = optimise_geometry(baseline, small, stroke_m=None, max_iterations=4,
+                               population_size=4, directions=256, designs=1, seed=2)
+    best = result.designs[0]
+    assert best.objective.objective >= 1.0
+    assert best.geometry.stroke_m < baseline.stroke_m
