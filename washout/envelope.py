@@ -5,14 +5,36 @@ The envelope is an axis-aligned hyperellipsoid in pose space,
 with centre c (prepositioning, non-zero in x and z only) and semi-axes a.
 It also records the peak velocity and acceleration per DOF that the
 trajectories require.
+
+Fitting (:func:`fit_envelope`)
+------------------------------
+The paper takes each semi-axis as the projection of the trajectories on its
+axis and notes that cross-coupled points then fall outside. Here the envelope
+must contain every sample, so it is the **minimum-volume axis-aligned
+ellipsoid** that does, with the centre free in x and z only:
+
+    minimise  −Σ log u_i   over u_i = 1/a_i² > 0 and c_x, c_z
+    subject to  Σ_i u_i (q_ki − c_i)² ≤ 1  for every sample k
+
+(volume ∝ Π a_i). It is solved with SLSQP (``scipy.optimize.minimize``,
+analytic gradients) on an active set: start from the samples farthest out in
+the paper's axis-projection ellipsoid (centred mid-range in x, z), add every
+sample that the solution leaves outside, and repeat until none is. The result
+is finally scaled by the largest normalised radius (≥ 1 only by rounding),
+so containment holds to machine precision. The start point, the
+axis-projection box scaled uniformly to contain all points, is itself a
+feasible envelope; the optimum can only be smaller. A DOF that does not move
+(zero range) gets a semi-axis of ``MIN_SEMI_AXIS`` (1 µm / 1 µrad).
 """
 
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,9 +43,27 @@ from pilot.parameter_files import read_mapping
 from pilot.validation import InputError, require_finite, require_positive
 from washout.pose import LATERAL_DOFS, POSE_DOFS
 
-__all__ = ["EnvelopeError", "MotionEnvelope", "load_envelope"]
+if TYPE_CHECKING:
+    from washout.simulator_trajectory import SimulatorTrajectory
+    from washout.washout_parameters import WashoutParameters
+
+__all__ = [
+    "MIN_SEMI_AXIS",
+    "PREPOSITIONED_DOFS",
+    "EnvelopeError",
+    "MotionEnvelope",
+    "fit_envelope",
+    "load_envelope",
+    "projection_semi_axes",
+    "trajectories_from_flights",
+]
 
 DATA_DIR = Path(__file__).parent / "data"
+#: Semi-axis given to a DOF that does not move [m or rad].
+MIN_SEMI_AXIS = 1e-6
+#: DOFs whose centre may move (prepositioning, paper Fig. 12): x and z.
+PREPOSITIONED_DOFS: tuple[str, ...] = ("x", "z")
+_FREE_CENTRE = np.array([dof in PREPOSITIONED_DOFS for dof in POSE_DOFS])
 
 
 class EnvelopeError(InputError):
@@ -119,3 +159,133 @@ def load_envelope(path: str | os.PathLike[str]) -> MotionEnvelope:
         return MotionEnvelope(**fields)
     except EnvelopeError as err:
         raise EnvelopeError(f"{path}: {err}") from None
+
+
+def _stack(trajectories: Sequence[SimulatorTrajectory], name: str) -> np.ndarray:
+    if not trajectories:
+        raise EnvelopeError("fit_envelope needs at least one trajectory")
+    return np.concatenate([np.asarray(getattr(t, name), dtype=float) for t in trajectories])
+
+
+def projection_semi_axes(poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's axis projections: centre and half-range per DOF.
+
+    The centre is mid-range in x and z and 0 elsewhere; each semi-axis is the
+    largest |q_i − c_i| (Table 2's method; cross-coupled samples may fall outside).
+    """
+    poses = np.asarray(poses, dtype=float)
+    center = np.where(_FREE_CENTRE, 0.5 * (poses.max(axis=0) + poses.min(axis=0)), 0.0)
+    half = np.max(np.abs(poses - center), axis=0)
+    return center, np.maximum(half, MIN_SEMI_AXIS)
+
+
+def _min_volume(points: np.ndarray, center0: np.ndarray, axes0: np.ndarray):
+    """SLSQP solution of the min-volume problem on ``points``; returns (centre, axes)."""
+    from scipy.optimize import minimize
+
+    free = np.flatnonzero(_FREE_CENTRE)
+    scale = axes0  # work in units of the start semi-axes: u = 1 at the start
+    x0 = np.concatenate([np.ones(6), np.zeros(free.size)])
+    z = (points - center0) / scale
+
+    def unpack(x):
+        shift = np.zeros(6)
+        shift[free] = x[6:]
+        return x[:6], z - shift
+
+    def constraint(x):
+        u, d = unpack(x)
+        return 1.0 - (d**2) @ u
+
+    def constraint_jac(x):
+        u, d = unpack(x)
+        return np.hstack([-(d**2), 2.0 * d[:, free] * u[free]])
+
+    result = minimize(
+        lambda x: -np.sum(np.log(x[:6])),
+        x0,
+        jac=lambda x: np.concatenate([-1.0 / x[:6], np.zeros(free.size)]),
+        constraints=[{"type": "ineq", "fun": constraint, "jac": constraint_jac}],
+        bounds=[(1e-6, None)] * 6 + [(None, None)] * free.size,
+        method="SLSQP",
+        options={"maxiter": 500, "ftol": 1e-12},
+    )
+    u, _ = unpack(result.x)
+    center = center0.copy()
+    center[free] += result.x[6:] * scale[free]
+    return center, scale / np.sqrt(u)
+
+
+def fit_envelope(
+    trajectories: Sequence[SimulatorTrajectory], max_rounds: int = 30
+) -> MotionEnvelope:
+    """The smallest axis-aligned hyperellipsoid containing every trajectory sample.
+
+    Parameters
+    ----------
+    trajectories : sequence of SimulatorTrajectory
+        The simulator trajectories (e.g. the flight files through the washout).
+    max_rounds : int
+        Active-set rounds; the last fit is scaled to contain every sample anyway.
+
+    Returns
+    -------
+    MotionEnvelope
+        Centre (x, z only), semi-axes, and the peak |velocity| and
+        |acceleration| per DOF over all samples.
+    """
+    poses = _stack(trajectories, "pose")
+    velocity = _stack(trajectories, "velocity")
+    acceleration = _stack(trajectories, "acceleration")
+    if poses.shape[0] == 0:
+        raise EnvelopeError("fit_envelope needs at least one trajectory sample")
+    center, axes = projection_semi_axes(poses)
+    moving = axes > MIN_SEMI_AXIS
+    # Feasible start: the projection ellipsoid scaled to contain every sample.
+    axes = axes * max(1.0, float(np.max(_radius(poses, center, axes))))
+    active = np.zeros(poses.shape[0], dtype=bool)
+    for _ in range(max_rounds):
+        radius = _radius(poses, center, axes)
+        outside = radius > 1.0 + 1e-9
+        if active.any() and not outside.any():
+            break
+        # the farthest samples (the worst violators first) join the active set
+        active[np.argsort(radius)[-64:]] = True
+        trial_center, trial_axes = _min_volume(poses[active], center, axes)
+        trial_axes = np.where(moving, trial_axes, MIN_SEMI_AXIS)
+        if np.all(np.isfinite(trial_axes)) and np.all(trial_axes > 0.0):
+            center, axes = trial_center, trial_axes
+    axes = axes * max(1.0, float(np.max(_radius(poses, center, axes)))) * (1.0 + 1e-12)
+    return MotionEnvelope(
+        center=tuple(float(v) for v in np.where(_FREE_CENTRE, center, 0.0)),
+        semi_axes=tuple(float(v) for v in axes),
+        max_velocity=tuple(float(v) for v in np.max(np.abs(velocity), axis=0)),
+        max_acceleration=tuple(float(v) for v in np.max(np.abs(acceleration), axis=0)),
+    )
+
+
+def _radius(poses: np.ndarray, center: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.sum(((poses - center) / axes) ** 2, axis=1))
+
+
+def trajectories_from_flights(
+    flight_files: Sequence[str | os.PathLike[str]],
+    params: WashoutParameters | None = None,
+) -> list[SimulatorTrajectory]:
+    """Run each flight file through the classical washout (paper Fig. 12's trajectories).
+
+    ``params`` defaults to the tuned Wright Flyer set if it exists, else CW2.
+    """
+    from pilot.flight_file import read_flight_file
+    from washout.classical_washout import ClassicalWashout
+    from washout.washout_parameters import default_run_parameters
+
+    params = params or default_run_parameters()
+    trajectories = []
+    for path in flight_files:
+        record = read_flight_file(path)
+        washout = ClassicalWashout(params, 1.0 / record.sample_rate_hz)
+        trajectories.append(
+            washout.run(record.specific_force_body, record.angular_rate_body, record.t_s[0])
+        )
+    return trajectories
