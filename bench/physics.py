@@ -155,6 +155,12 @@ class BenchPhysics:
         """Actuator velocity rating [m/s]."""
         return float(self.geometry.actuator_velocity_rating_m_s)
 
+    @property
+    def servo_lag_s(self) -> float:
+        """Lag of the servo behind a moving setpoint, kv / kp [s] (nominal servo)."""
+        gain, bias = self._nominal_gain[0], self._nominal_bias[0]
+        return float(-bias[2] / gain[0])
+
     def reset(self, pose: np.ndarray | None = None, settle_s: float = 0.5) -> None:
         """Reset to the ``neutral`` keyframe, or to rest at ``pose`` (aviation, (6,)).
 

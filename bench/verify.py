@@ -228,7 +228,8 @@ def verify_trajectory(
     """
     limits = limits or VerifyLimits()
     physics = physics if physics is not None else BenchPhysics(geometry, settings)
-    driver = TrajectoryDriver(geometry, trajectory.t_s, trajectory.pose, control_period_s)
+    driver = TrajectoryDriver(geometry, trajectory.t_s, trajectory.pose, control_period_s,
+                              pose_rates=trajectory.velocity)
     physics.reset(driver.initial_pose)
     reference = _reference(geometry, trajectory, driver)
     scenario = Scenario(physics, [], driver.duration_s, control_period_s)

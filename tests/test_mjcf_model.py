@@ -104,12 +104,15 @@ def test_neutral_keyframe_closes_every_loop(model: mujoco.MjModel, geometry) -> 
 
 @pytest.mark.parametrize("name", SHIPPED_GEOMETRIES)
 def test_shipped_xml_matches_the_builder(name: str) -> None:
+    xml = shipped_xml_path(name)
+    if name == "baseline":
+        assert xml.exists()
+    elif not xml.exists():
+        return  # that geometry's XML is not shipped (yet)
     source = BASELINE_PATH.with_name(f"{name}.json")
-    if not source.exists():
-        assert not shipped_xml_path(name).exists()  # no stale XML without its geometry
-        return
-    assert shipped_xml_path(name).read_text(encoding="utf-8") == build_mjcf_xml(
-        load_geometry(source)), "regenerate with: python -m models.mjcf_model"
+    assert source.exists(), f"{xml.name} has no geometry {source.name}"
+    assert xml.read_text(encoding="utf-8") == build_mjcf_xml(load_geometry(source)), (
+        "regenerate with: python -m models.mjcf_model")
 
 
 def test_shipped_xml_compiles_and_steps_without_warnings() -> None:

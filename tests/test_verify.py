@@ -53,7 +53,9 @@ def physics() -> BenchPhysics:
 
 @pytest.fixture(scope="module")
 def trajectory() -> SimulatorTrajectory:
-    return trajectory_from_flight(synthetic_flight())
+    from washout.washout_parameters import load_washout_parameters
+
+    return trajectory_from_flight(synthetic_flight(), load_washout_parameters())  # CW2
 
 
 @pytest.fixture(scope="module")
@@ -119,3 +121,31 @@ def test_cue_agreement_of_a_scaled_copy_is_perfectly_correlated() -> None:
 def test_bad_limits_are_rejected(changes, match) -> None:
     with pytest.raises(VerifyLimitsError, match=match):
         VerifyLimits(**changes)
+
+
+# The Wright Flyer flights (issue 4's JSBSim maneuvers) through the shipped CW2 washout.
+# These three stay inside the baseline's workspace; the others leave it (the bench flags
+# them through legs_within_stroke), which is the geometry's business, not the bench's.
+WRIGHT_FLYER_IN_WORKSPACE = ("straight_turbulence", "pitch_doublet_descent", "low_pass")
+
+
+@pytest.fixture(scope="module")
+def wright_flyer_results(physics, tmp_path_factory):
+    from pilot.flight_file import read_flight_file
+    from pilot.flight_generation import generate_flights
+    from washout.washout_parameters import load_washout_parameters
+
+    paths = generate_flights(tmp_path_factory.mktemp("flights"),
+                             maneuvers=WRIGHT_FLYER_IN_WORKSPACE, progress=False)
+    cw2 = load_washout_parameters()
+    return {p.stem: verify_trajectory(physics.geometry, trajectory_from_flight(
+        read_flight_file(p), cw2), physics=physics) for p in paths}
+
+
+@pytest.mark.parametrize("maneuver", WRIGHT_FLYER_IN_WORKSPACE)
+def test_wright_flyer_cues_follow_the_washout(wright_flyer_results, maneuver) -> None:
+    summary = wright_flyer_results[maneuver].summary
+    assert summary["specific_force"]["correlation"] >= 0.95
+    assert summary["specific_force"]["rms_error"] < 0.15   # m/s²
+    assert summary["peaks"]["constraint_violation_m"] < 1e-4
+    assert summary["passed"], {k: c for k, c in summary["checks"].items() if not c["passed"]}

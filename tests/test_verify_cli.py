@@ -11,6 +11,7 @@ from bench.cli import main
 from pilot.flight_file import write_flight_file
 from tests.test_verify import synthetic_flight
 from washout.simulator_trajectory import SimulatorTrajectory
+from washout.washout_parameters import CW2_PATH
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +42,7 @@ def test_verify_a_trajectory_prints_json_and_writes_the_recording(trajectory_csv
 
 def test_verify_a_flight_through_the_washout(tmp_path, capsys) -> None:
     flight = write_flight_file(tmp_path / "flight.csv", synthetic_flight(duration_s=4.0))
-    status = main(["verify", "--flight", str(flight)])
+    status = main(["verify", "--flight", str(flight), "--params", str(CW2_PATH)])
     out = capsys.readouterr().out
     assert status == 0
     assert "PASS  specific_force_correlation" in out
