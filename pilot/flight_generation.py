@@ -51,12 +51,14 @@ seeded with a value derived from (seed, maneuver index).
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -64,6 +66,11 @@ from pilot.flight_file import FlightRecord, write_flight_file
 from pilot.parameter_files import load_parameters
 from pilot.progress import Progress
 from pilot.validation import InputError, require_positive, require_range
+
+if TYPE_CHECKING:
+    from pilot.aircraft import Aircraft
+    from pilot.controller import PilotController
+    from pilot.pilot_model import PilotWeights
 
 __all__ = [
     "DEFAULT_MANEUVERS",
@@ -388,6 +395,7 @@ def _first_step(setup: FlightSetup, *args: float) -> np.ndarray:
     return _Jsbsim(setup).first_step(*args)
 
 
+@functools.lru_cache(maxsize=64)
 def _trim(setup: FlightSetup, altitude_m: float) -> _Trim:
     """Level-flight trim at the setup's throttle (u̇ = ẇ = q̇ = 0), by least squares."""
     from scipy.optimize import least_squares
@@ -448,26 +456,22 @@ def _jsbsim_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0] % (2**31 - 1)) + 1
 
 
-def _pilots(setup: FlightSetup, task: str, cache: dict) -> dict[str, object]:
-    """Pitch and roll PilotControllers with the adapted visual-and-motion weights."""
+@functools.lru_cache(maxsize=32)
+def _adapted_weights(aircraft: Aircraft, axis: str, task: str) -> PilotWeights:
+    """Real-flight visual-and-motion weights (paper Table 1 rows), adapted once per process."""
     from pilot.adaptation import adapt_weights
-    from pilot.aircraft import load_aircraft
+
+    return adapt_weights(aircraft, axis, task, "visual-motion").weights
+
+
+def _pilots(aircraft: Aircraft, setup: FlightSetup, task: str) -> dict[str, PilotController]:
+    """Fresh pitch and roll PilotControllers with the adapted weights."""
     from pilot.controller import PilotController
 
-    if task not in cache:
-        aircraft = load_aircraft(setup.linear_aircraft)
-        cache[task] = {
-            axis: PilotController(
-                aircraft.pilot,
-                adapt_weights(aircraft, axis, task, "visual-motion").weights,
-                setup.dt_s,
-            )
-            for axis in ("pitch", "roll")
-        }
-        cache["aircraft"] = aircraft
-    for controller in cache[task].values():
-        controller.reset()
-    return cache[task]
+    return {
+        axis: PilotController(aircraft.pilot, _adapted_weights(aircraft, axis, task), setup.dt_s)
+        for axis in ("pitch", "roll")
+    }
 
 
 def fly_maneuver(
@@ -475,8 +479,6 @@ def fly_maneuver(
     setup: FlightSetup | None = None,
     seed: int = 0,
     index: int = 0,
-    *,
-    _cache: dict | None = None,
 ) -> FlightRecord:
     """Fly one maneuver in JSBSim with the pilot model; return its flight record.
 
@@ -486,17 +488,21 @@ def fly_maneuver(
     setup : FlightSetup, optional
         Defaults to the shipped setup.
     seed : int
-        Turbulence seed (with ``index``, the maneuver's place in its set).
+        Turbulence seed.
+    index : int
+        The maneuver's place in its set; with ``seed`` it seeds JSBSim's
+        random generator, so the maneuvers of one set get different turbulence.
 
     Raises
     ------
     FlightGenerationError
         Ground contact, departure, or no trim.
     """
+    from pilot.aircraft import load_aircraft
+
     setup = setup or FlightSetup()
-    cache = {} if _cache is None else _cache
-    pilots = _pilots(setup, maneuver.task, cache)
-    aircraft = cache["aircraft"]
+    aircraft = load_aircraft(setup.linear_aircraft)
+    pilots = _pilots(aircraft, setup, maneuver.task)
     trim = _trim(setup, maneuver.altitude_m)
     pitch_power, roll_power = _control_power(setup, maneuver.altitude_m, trim)
     sim = _Jsbsim(setup)
@@ -705,10 +711,9 @@ def generate_flights(
     selected = maneuver_set.select(maneuvers)
     indices = {m.name: i for i, m in enumerate(maneuver_set.maneuvers)}
     bar = Progress("flights generate", len(selected), enabled=progress)
-    cache: dict = {}
     records = []
     for maneuver in selected:
-        record = fly_maneuver(maneuver, setup, seed, indices[maneuver.name], _cache=cache)
+        record = fly_maneuver(maneuver, setup, seed, indices[maneuver.name])
         records.append(record)
         bar.advance(f"{maneuver.name} ({maneuver.duration_s:g} s)")
     out_dir = Path(out_dir)

@@ -78,6 +78,107 @@ def hexapod_kinematics_workspace_optimisation() -> dict[str, float]:
     }
 
 
+@benchmark
+def flight_generation() -> dict[str, float]:
+    """JSBSim Wright Flyer flown by the pilot model: the five shipped maneuvers (issue 4)."""
+    import tempfile
+
+    from pilot.flight_generation import generate_flights, load_maneuvers
+
+    simulated_s = sum(m.duration_s for m in load_maneuvers().maneuvers)
+    with tempfile.TemporaryDirectory() as folder:
+        cold_s = timed(lambda: generate_flights(folder, seed=0, progress=False))
+        warm_s = timed(lambda: generate_flights(folder, seed=1, progress=False), repeat=2)
+    return {
+        "flights_simulated_s": simulated_s,
+        "flights_five_files_first_call_s": cold_s,
+        "flights_five_files_s": warm_s,
+        "flights_generation_s_per_simulated_s": warm_s / simulated_s,
+    }
+
+
+@benchmark
+def washout_envelope() -> dict[str, float]:
+    """The five flight files through the washout, then the envelope fit (issue 4)."""
+    import tempfile
+    from pathlib import Path
+
+    from pilot.flight_generation import generate_flights
+    from washout.envelope import fit_envelope, trajectories_from_flights
+
+    with tempfile.TemporaryDirectory() as folder:
+        files = generate_flights(Path(folder), seed=0, progress=False)
+        trajectories_from_flights(files[:1])  # compile the washout kernel
+        washout_s = timed(lambda: trajectories_from_flights(files), repeat=3)
+        trajectories = trajectories_from_flights(files)
+        fit_s = timed(lambda: fit_envelope(trajectories), repeat=3)
+    return {
+        "envelope_samples": float(sum(len(t) for t in trajectories)),
+        "washout_five_files_s": washout_s,
+        "envelope_fit_s": fit_s,
+        "washout_plus_envelope_five_files_s": washout_s + fit_s,
+    }
+
+
+@benchmark
+def bench_verify() -> dict[str, float]:
+    """``cuebench verify`` on a Wright Flyer flight: real-time factor and overhead (issue 6).
+
+    The bare loop replays the bench's own leg commands, one ``mj_step`` call per
+    physics step, on the same model: the physics cost alone.
+    """
+    import tempfile
+    from pathlib import Path
+
+    import mujoco
+    import numpy as np
+
+    from bench.physics import BenchPhysics
+    from bench.verify import trajectory_from_flight, verify_trajectory
+    from models.geometry import load_geometry
+    from pilot.flight_file import read_flight_file
+    from pilot.flight_generation import generate_flights
+    from washout.washout_parameters import load_washout_parameters
+
+    with tempfile.TemporaryDirectory() as folder:
+        (path,) = generate_flights(Path(folder), maneuvers=["pitch_doublet_descent"],
+                                   progress=False)
+        trajectory = trajectory_from_flight(read_flight_file(path), load_washout_parameters())
+        physics = BenchPhysics(load_geometry())
+        result = verify_trajectory(physics.geometry, trajectory, physics=physics)
+        simulated_s = result.summary["duration_s"]
+        verify_s = timed(lambda: verify_trajectory(physics.geometry, trajectory,
+                                                   physics=physics), repeat=3)
+        rrd_s = timed(lambda: verify_trajectory(physics.geometry, trajectory, physics=physics,
+                                                rrd_path=Path(folder) / "run.rrd"), repeat=2)
+    commands = result.log.leg_velocity_commands_m_s
+    nstep = round(result.summary["control_period_s"] / physics.timestep_s)
+    model, data = physics.model, physics.data
+
+    def bare() -> None:
+        physics.reset(trajectory.pose[0])
+        for command in commands:
+            data.ctrl[:] = command
+            for _ in range(nstep):
+                mujoco.mj_step(model, data)
+
+    bare_s = timed(bare, repeat=3)
+    return {
+        "bench_timestep_s": physics.timestep_s,
+        "bench_simulated_s": simulated_s,
+        "bench_bare_mj_step_real_time_factor": simulated_s / bare_s,
+        "bench_verify_real_time_factor": simulated_s / verify_s,
+        "bench_verify_overhead_ratio": verify_s / bare_s - 1.0,
+        "bench_verify_with_rrd_real_time_factor": simulated_s / rrd_s,
+        "bench_closure_violation_max_mm": 1e3 * result.summary["peaks"][
+            "constraint_violation_m"],
+        "bench_specific_force_correlation": float(result.summary["specific_force"][
+            "correlation"]),
+        "bench_physics_steps_per_s": simulated_s / physics.timestep_s / bare_s,
+        "bench_python_steps_bare": float(np.size(commands, 0) * nstep),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", default="", help="run only benchmarks whose name contains this")
