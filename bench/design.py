@@ -28,6 +28,7 @@ is still written.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -126,8 +127,12 @@ def _needed(module: str, name: str) -> Any:
 
 
 def _pilot_plots(config: DesignConfig, rows: list, directory: Path,
-                 conditions: Mapping[str, Any] | None = None, suffix: str = "") -> list[dict]:
-    """Fig. 9 (aircraft Bode) and Fig. 10 (pilot-model Bode per task)."""
+                 conditions: Mapping[str, Mapping[str, Any]] | None = None) -> list[dict]:
+    """Fig. 9 (aircraft Bode, real flight only) and Fig. 10 (pilot-model Bode per task).
+
+    ``conditions`` maps each task to its simulator conditions (name → cueing); None
+    draws the real-flight curves only.
+    """
     from pilot.aircraft import TASKS
 
     plot_aircraft_bode = _optional("pilot.plots", "plot_aircraft_bode")
@@ -135,17 +140,17 @@ def _pilot_plots(config: DesignConfig, rows: list, directory: Path,
     figures: list[dict] = []
     if plot_aircraft_bode is None or plot_pilot_bode is None:
         return figures
-    if not suffix:
+    if conditions is None:
         plot_aircraft_bode(config.aircraft, directory / "fig9_aircraft_bode.png")
         figures.append(_figure("pilot", "Fig. 9", "fig9_aircraft_bode.png",
                                f"Bode plot of the linear aircraft model ({config.aircraft.name})."))
     for task in TASKS:
+        suffix, where = ("_simulator", "real flight, CW2 and optimised washout") \
+            if conditions else ("", "real flight")
         name = f"fig10_pilot_bode_{task}{suffix}.png"
         plot_pilot_bode(config.aircraft, rows, directory / name, task=task,
-                        conditions=conditions or {})
-        where = "real flight and simulator" if conditions else "real flight"
-        figures.append(_figure("pilot", "Fig. 10", name,
-                               f"Pilot model, {task} task ({where})."))
+                        conditions=(conditions or {}).get(task, {}))
+        figures.append(_figure("pilot", "Fig. 10", name, f"Pilot model, {task} task ({where})."))
     return figures
 
 
@@ -162,27 +167,75 @@ def _pilot_stage(context: _Context, directory: Path) -> dict[str, Any]:
 
 
 def _washout_stage(context: _Context, directory: Path) -> dict[str, Any]:
-    """Stage 2: tune the washout in the pilot loop; OMCT of the filter alone."""
+    """Stage 2: tune the washout in the pilot loop, re-adapt the pilot (Table 1 simulator
+    rows, Figs 10, 11); OMCT of the filter alone.
+
+    Each task gets its own optimum (pitch, then roll, tuned into one set with the
+    real-flight visual-and-motion weights fixed); the maneuver-task set drives the
+    flight files' trajectories, as the flight files are flown maneuvers.
+    """
+    from pilot.aircraft import AXES, TASKS
+    from pilot.pilot_model import PilotWeights
     from washout.omct import plot_omct, run_omct
     from washout.washout_parameters import save_washout_parameters
 
     config = context.config
-    params = config.washout.initial
+    aircraft, delay = config.aircraft, config.washout.simulation_delay_s
+    initial = config.washout.initial
+    tuning = _optional("washout.washout_tuning", "tune_washout") if config.washout.tune else None
     report: dict[str, Any] = {}
-    detail = f"initial set {params.name}"
-    if config.washout.tune:
-        try:
-            from washout.tuning import tune_design  # noqa: F401
-        except ImportError:
-            detail += " (tuning not available: initial set used)"
-    save_washout_parameters(params, directory / "washout.json")
+    figures: list[dict[str, str]] = []
+    if tuning is None:
+        tuned = dict.fromkeys(TASKS, initial)
+        detail = f"initial set {initial.name}" + (
+            " (washout tuning not available)" if config.washout.tune else "")
+    else:
+        from washout.washout_tuning import (
+            cost_map,
+            plot_cost_map,
+            simulator_conditions,
+            simulator_rows,
+        )
+
+        real = {(row["axis"], row["task"]): PilotWeights(**row["weights"])
+                for row in context.upstream["pilot"].data["rows"]
+                if row["feedback"] == "visual-motion"}
+        bar = context.progress_bar("washout tuning", len(TASKS) * len(AXES))
+        tuned, tunings = {}, []
+        for task in TASKS:
+            params = initial
+            for axis in AXES:
+                result = tuning(aircraft, axis, task, real[axis, task], params=params,
+                                simulation_delay_s=delay)
+                params = result.params
+                tunings.append(result.to_dict())
+                bar.advance(f"{axis} {task}: J {result.cost_start:.3g} → {result.cost:.3g}")
+            tuned[task] = dataclasses.replace(
+                params, name=f"{initial.name} tuned for {aircraft.name} ({task} task)")
+        rows = simulator_rows(aircraft, tuned, progress=context.progress)
+        report["table1"] = rows
+        report["washout_tuning"] = tunings
+        cost = cost_map(aircraft, "roll", "disturbance", real["roll", "disturbance"],
+                        params=tuned["disturbance"], simulation_delay_s=delay)
+        plot_cost_map(cost, directory / "fig11_cost_map.png")
+        report["cost_map"] = cost
+        figures.append(_figure("washout", "Fig. 11", "fig11_cost_map.png",
+                               "Cost J against the tilt and rotation break frequencies, "
+                               "roll disturbance task."))
+        conditions = {task: simulator_conditions(task, tuned[task], delay) for task in TASKS}
+        figures += _pilot_plots(config, context.upstream["pilot"].data["rows"] + rows,
+                                directory, conditions)
+        detail = "tuned per task (pitch, roll)"
+    save_washout_parameters(tuned["maneuver"], directory / "washout.json")
+    save_washout_parameters(tuned["disturbance"], directory / "washout_disturbance.json")
     bar = context.progress_bar("washout OMCT (filter alone)", 1)
-    omct = run_omct(params)
+    omct = run_omct(tuned["maneuver"])
     plot_omct(omct, directory / "omct_filter.png")
-    bar.advance(params.name)
+    bar.advance(tuned["maneuver"].name)
     report["omct_filter"] = omct
-    report["washout"] = {"parameters": parameters_to_mapping(params)}
-    figures = [_figure("omct", "OMCT, washout alone", "omct_filter.png", params.name)]
+    report["washout"] = {task: parameters_to_mapping(p) for task, p in tuned.items()}
+    figures.append(_figure("omct", "OMCT, washout alone", "omct_filter.png",
+                           tuned["maneuver"].name))
     return {"detail": detail, "report": report, "figures": figures}
 
 
@@ -197,7 +250,6 @@ def _flight_inputs(config: DesignConfig) -> dict[str, Any]:
 
 def _flights_stage(context: _Context, directory: Path) -> dict[str, Any]:
     """Stage 3: fly JSBSim with the adapted pilot model (flight files)."""
-    import dataclasses
     import tempfile
 
     from pilot.flight_generation import ManeuverSet, generate_flights, load_maneuvers
@@ -374,95 +426,89 @@ def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
     return {"detail": f"{passed}/{len(rows)} runs pass", "report": {"verification": rows}}
 
 
-#: Loop metrics compared in the feedback step.
-_FEEDBACK_METRICS = ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "closed_loop_stable")
-
-
-def _feedback_rows(config: DesignConfig, base: Any, measured: Any) -> list[dict[str, Any]]:
-    """Per axis × task: the simulator pilot with a perfect and with the measured motion system."""
-    from pilot.adaptation import adapt_weights
-    from pilot.loop import evaluate_loop
-
-    tolerance = config.feedback
-    rows = []
-    for axis, task in _conditions():
-        adapted = adapt_weights(config.aircraft, axis, task, "visual-motion", cueing=base)
-        perfect = adapted.metrics
-        on_bench = evaluate_loop(config.aircraft, axis, task, adapted.weights, cueing=measured)
-        readapted = adapt_weights(config.aircraft, axis, task, "visual-motion", cueing=measured)
-        margin_change = on_bench.phase_margin_deg - perfect.phase_margin_deg
-        crossover_change = on_bench.crossover_rad_s / perfect.crossover_rad_s - 1.0
-        holds = bool(
-            on_bench.closed_loop_stable
-            and abs(margin_change) <= tolerance.phase_margin_tolerance_deg
-            and abs(crossover_change) <= tolerance.crossover_tolerance
-        )
-        row: dict[str, Any] = {"axis": axis, "task": task, "holds": holds,
-                               "weights": adapted.weights.to_dict()}
-        for label, metrics in (("perfect", perfect), ("bench", on_bench),
-                               ("readapted", readapted.metrics)):
-            row.update({f"{label}_{key}": value for key, value in metrics.to_dict().items()
-                        if key in _FEEDBACK_METRICS})
-        row["readapted_weights"] = readapted.weights.to_dict()
-        rows.append(row)
-    return rows
-
-
 def _feedback_stage(context: _Context, directory: Path) -> dict[str, Any]:
-    """Fig. 1's feedback: the whole-chain OMCT measured on the bench, back in the pilot loop."""
+    """Fig. 1's feedback: the whole-chain OMCT measured on the bench, back in the pilot loop.
+
+    Iteration k measures the motion system with the current washout on the
+    optimised base, checks the pilot's behaviour (:mod:`bench.feedback`) and, where
+    it does not hold, refines that axis × task's washout with the measured motion
+    system in the loop; the next iteration measures again.
+    """
     import math
 
     import numpy as np
 
     from bench.measured_cueing import MeasuredCueing
     from models.geometry import load_geometry
+    from pilot.pilot_model import PilotWeights
     from washout.washout_parameters import load_washout_parameters, save_washout_parameters
 
     chain_omct = _needed("bench.chain_omct", "chain_omct")
     plot_chain_omct = _needed("bench.chain_omct", "plot_chain_omct")
-    washout_cueing = _needed("washout.washout_cueing", "WashoutCueing")
+    try:
+        from bench import feedback
+        from washout.washout_tuning import washout_cueing
+    except ImportError as err:
+        raise StageUnavailable(f"the feedback step needs {err.name}") from None
     config = context.config
+    delay = config.washout.simulation_delay_s
     geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
-    params = load_washout_parameters(context.upstream["washout"].path("washout.json"))
-    retune = _optional("washout.tuning", "retune_with_motion_system")
+    washout = context.upstream["washout"]
+    washouts = {"maneuver": load_washout_parameters(washout.path("washout.json")),
+                "disturbance": load_washout_parameters(washout.path("washout_disturbance.json"))}
+    reference = feedback.reference_pilots(config.aircraft, washouts, delay)
     axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
-    iterations = []
-    figures = []
+
+    def response(data: dict) -> np.ndarray:
+        return np.asarray(data["gain"]) * np.exp(1j * np.radians(data["phase_deg"]))
+
+    iterations, figures = [], []
     for iteration in range(config.feedback.max_iterations):
+        run_set = washouts["maneuver"]  # the set that drives the bench (stage 4)
         omct = chain_omct(
-            geometry, params, config.bench.omct_frequencies_rad_s,
+            geometry, run_set, config.bench.omct_frequencies_rad_s,
             amplitude_rad=math.radians(config.bench.omct_amplitude_deg),
-            settle_s=12.0, progress=context.progress,
+            progress=context.progress,
         )
         name = f"omct_chain_{iteration}.png"
         plot_chain_omct(omct, directory / name,
-                        f"OMCT of '{params.name}': washout alone and on the optimised bench")
+                        f"OMCT of '{run_set.name}': washout alone and on the optimised bench")
         figures.append(_figure("omct", f"OMCT, whole chain (iteration {iteration})", name,
                                "Dashed: washout alone; solid: measured on the MuJoCo bench."))
-
-        def complex_response(data: dict) -> np.ndarray:
-            return np.asarray(data["gain"]) * np.exp(1j * np.radians(data["phase_deg"]))
-
-        base = washout_cueing(params, config.washout.simulation_delay_s)
-        measured = MeasuredCueing.from_omct(
-            base, np.asarray(omct["frequencies_rad_s"]),
-            {axes[t]: complex_response(d["chain"]) for t, d in omct["tests"].items()},
-            {axes[t]: complex_response(d["filter"]) for t, d in omct["tests"].items()},
+        motion = MeasuredCueing.from_omct(
+            washout_cueing(run_set, "maneuver", delay),
+            np.asarray(omct["frequencies_rad_s"]),
+            {axes[t]: response(d["chain"]) for t, d in omct["tests"].items()},
+            {axes[t]: response(d["filter"]) for t, d in omct["tests"].items()},
         )
-        rows = _feedback_rows(config, base, measured)
+        rows = feedback.check_pilot_behaviour(config.aircraft, reference, washouts, motion,
+                                              delay, config.feedback)
         holds = all(row["holds"] for row in rows)
-        iterations.append({"washout": params.name, "holds": holds, "omct": omct, "rows": rows})
-        if holds or retune is None:
+        record: dict[str, Any] = {"holds": holds, "rows": rows, "omct": omct,
+                                  "washout": {t: p.name for t, p in washouts.items()}}
+        iterations.append(record)
+        if holds or iteration == config.feedback.max_iterations - 1:
             break
-        params = retune(config.aircraft, params, measured)
-    save_washout_parameters(params, directory / "washout_final.json")
+        refinements = []
+        for row in rows:
+            if row["holds"]:
+                continue
+            axis, task = row["axis"], row["task"]
+            refined, before, after = feedback.refine_washout(
+                config.aircraft, axis, task, PilotWeights(**row["weights"]), washouts[task],
+                motion, delay)
+            washouts[task] = dataclasses.replace(refined, name=f"{refined.name.split(' +')[0]}"
+                                                 f" + bench refinement {iteration + 1}")
+            refinements.append({"axis": axis, "task": task,
+                                "cost_before": before if math.isfinite(before) else None,
+                                "cost_after": after if math.isfinite(after) else None})
+        record["refinements"] = refinements
+    for task, params in washouts.items():
+        save_washout_parameters(params, directory / f"washout_final_{task}.json")
     holds = iterations[-1]["holds"]
-    if holds:
-        verdict = "the pilot's behaviour holds with the measured motion system"
-    elif retune is None:
-        verdict = "does not hold; washout re-tuning with the motion system is not available"
-    else:
-        verdict = f"does not hold after {len(iterations)} iterations"
+    failing = [f"{r['axis']} {r['task']}" for r in iterations[-1]["rows"] if not r["holds"]]
+    verdict = ("the pilot's behaviour holds with the measured motion system" if holds else
+               f"does not hold in {', '.join(failing)} after {len(iterations)} iteration(s)")
     report = {
         "holds": holds,
         "iterations_run": len(iterations),
@@ -475,43 +521,47 @@ def _feedback_stage(context: _Context, directory: Path) -> dict[str, Any]:
 
 
 def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
-    """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss)."""
+    """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss).
+
+    The campaign (:func:`bench.campaign.scenario_matrix`) places each leg's faults at
+    the most demanding moments of all the simulator trajectories.
+    """
     from models.geometry import load_geometry
 
-    campaign = _needed("bench.campaign", "run_campaign")
-    from bench.campaign import CampaignSettings, scenario_matrix, select_phases
+    run_campaign = _needed("bench.campaign", "run_campaign")
+    from bench.campaign import CampaignSettings, scenario_matrix
 
     settings = context.config.faults
     geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
-    trajectories = context.upstream["trajectories"]
-    rows_in = trajectories.data["trajectories"]
-    chosen = next((row for row in rows_in if row["maneuver"] == settings.trajectory), rows_in[0])
-    trajectory = _trajectories(trajectories)[rows_in.index(chosen)]
-    campaign_settings = CampaignSettings(safety=settings.safety)
-    phases = select_phases(geometry, trajectory, campaign_settings)
-    scenarios = scenario_matrix(phases, settings.types, settings.legs, campaign_settings,
+    stage = context.upstream["trajectories"]
+    trajectories = dict(zip((row["maneuver"] for row in stage.data["trajectories"]),
+                            _trajectories(stage), strict=True))
+    campaign = CampaignSettings(safety=settings.safety)
+    scenarios = scenario_matrix(geometry, trajectories, settings.types, settings.legs, campaign,
                                 safety=(True, False) if settings.unguarded else (True,))
-    results = campaign(geometry, trajectory, scenarios, campaign_settings,
-                       rrd_dir=directory, workers=settings.workers or None,
-                       progress=context.progress)
+    results = run_campaign(geometry, trajectories, scenarios, campaign, rrd_dir=directory,
+                           workers=settings.workers or None, progress=context.progress)
     rows = []
-    for result in results:
-        row = result.to_dict()
-        rrd = f"{result.name}.rrd"
+    for scenario, result in zip(scenarios, results, strict=True):
         # A guarded scenario must pass; an unguarded one must be flagged (exceed a limit).
         expected = result.passed if result.safety_enabled else bool(result.exceeded)
-        flat = {"scenario": result.name, "passed": expected,
-                "verdict": ("pass" if result.passed else "FAIL") if result.safety_enabled
-                else ("flagged" if result.exceeded else "not flagged"),
-                "failed_checks": ", ".join(k for k, ok in result.checks if not ok)}
-        flat.update({k: v for k, v in row.items()
-                     if not isinstance(v, Mapping | list) and k not in ("name", "rrd_path")})
+        row = {"scenario": result.name, "passed": expected,
+               "verdict": ("pass" if result.passed else "FAIL") if result.safety_enabled
+               else ("flagged" if result.exceeded else "not flagged"),
+               "trajectory": scenario.phase.trajectory,
+               "failed_checks": ", ".join(k for k, ok in result.checks if not ok)}
+        row.update({key: value for key, value in result.to_dict().items()
+                    if not isinstance(value, Mapping | list)
+                    and key not in ("name", "rrd_path", "passed")})
+        rrd = f"{result.name}.rrd"
         if (directory / rrd).exists():
-            flat["rrd"] = rrd
-        rows.append(flat)
-    guarded = [r for r, s in zip(rows, scenarios, strict=True) if s.safety_enabled]
-    detail = (f"{sum(r['passed'] for r in guarded)}/{len(guarded)} guarded scenarios pass "
-              f"on {chosen['maneuver']}")
+            row["rrd"] = rrd
+        rows.append(row)
+    guarded = [row for row, s in zip(rows, scenarios, strict=True) if s.safety_enabled]
+    flagged = [row for row, s in zip(rows, scenarios, strict=True) if not s.safety_enabled]
+    detail = f"{sum(r['passed'] for r in guarded)}/{len(guarded)} guarded scenarios pass"
+    if flagged:
+        detail += f", {sum(r['passed'] for r in flagged)}/{len(flagged)} unguarded flagged"
     return {"detail": detail, "report": {"faults": rows}}
 
 
@@ -618,7 +668,7 @@ def run_design(
         else:
             upstream = {name: done[name] for name in stage.upstream}
             context = _Context(config, upstream, progress)
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             try:
                 result = cache.run(
                     stage.name,
@@ -643,6 +693,7 @@ def run_design(
                     status="cached" if result.cached else "computed",
                     seconds=round(result.seconds, 3),
                     wall_seconds=round(time.perf_counter() - start, 3),
+                    cpu_seconds=round(time.process_time() - cpu, 3),
                     detail=result.data.get("detail", ""),
                 )
         rows.append(row)

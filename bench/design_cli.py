@@ -28,16 +28,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--out", type=Path, default=Path("out/design"),
                         help="output directory (default: out/design)")
     parser.add_argument("--no-cache", action="store_true", help="recompute every stage")
+    parser.add_argument(
+        "--quick", action="store_true",
+        help="smoke test: two short flights, tiny optimiser budget, one fault scenario",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     parser.set_defaults(handler=_design)
 
 
 def _design(args: argparse.Namespace) -> int:
     from bench.design import run_design
-    from bench.design_config import load_design_config
+    from bench.design_config import load_design_config, quick_config
     from bench.report import markdown_summary
 
     config = load_design_config(args.config)
+    if args.quick:
+        config = quick_config(config)
     results = run_design(
         config, args.out, use_cache=not args.no_cache, progress=not args.quiet
     )

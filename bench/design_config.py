@@ -21,6 +21,7 @@ and is the default of ``cuebench design``.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -47,6 +48,7 @@ __all__ = [
     "WashoutSettings",
     "design_config_from_mapping",
     "load_design_config",
+    "quick_config",
 ]
 
 DATA_DIR = Path(__file__).parent / "data"
@@ -174,7 +176,7 @@ class BenchSettings:
 
     verify_duration_s: float = 30.0
     omct_frequencies_rad_s: tuple[float, ...] = (0.398, 1.0, 2.512, 3.981, 6.31, 10.0)
-    omct_amplitude_deg: float = 2.0
+    omct_amplitude_deg: float = 1.0
     omct_cycles: int = 3
 
     def __post_init__(self) -> None:
@@ -202,8 +204,8 @@ class BenchSettings:
 class FaultSettings:
     """The fault campaign (paper: failure modes such as runaway and valve-0).
 
-    The campaign picks the fault onsets on the trajectory itself (where a leg moves
-    fastest and where one is furthest out, :func:`bench.campaign.select_phases`).
+    The campaign picks each leg's fault onsets on the simulator trajectories (where
+    the leg moves fastest and where it is furthest out, :func:`bench.campaign.select_phases`).
 
     Parameters
     ----------
@@ -211,8 +213,6 @@ class FaultSettings:
         Fault types to inject (see :data:`bench.faults.FAULT_TYPES`).
     legs : tuple of int
         Legs to fault, each 0–5.
-    trajectory : str
-        Maneuver whose simulator trajectory carries the faults; empty: the first.
     unguarded : bool
         Also run every scenario without the safety system (to show it would fail).
     workers : int
@@ -223,7 +223,6 @@ class FaultSettings:
 
     types: tuple[str, ...] = FAULT_TYPES
     legs: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
-    trajectory: str = ""
     unguarded: bool = True
     workers: int = 0
     safety: SafetyParameters = field(default_factory=SafetyParameters)
@@ -362,3 +361,27 @@ def load_design_config(path: str | os.PathLike[str] | None = None) -> DesignConf
     """Load a design configuration (TOML or JSON); None gives the Wright Flyer default."""
     path = DEFAULT_CONFIG_PATH if path is None else Path(path)
     return design_config_from_mapping(read_mapping(path), source=str(path), base_dir=path.parent)
+
+
+def quick_config(config: DesignConfig, maneuvers: tuple[str, ...] | None = None) -> DesignConfig:
+    """A smoke-test version of ``config``: the same chain with tiny budgets.
+
+    Two 8 s flights (``maneuvers``, default the first two of the maneuver file),
+    two optimiser generations, 3 s verification runs, a two-frequency bench OMCT,
+    one runaway on one leg (guarded, serial) and one feedback iteration.
+    """
+    if maneuvers is None:
+        from pilot.flight_generation import load_maneuvers
+
+        names = [m.name for m in load_maneuvers(config.flights.maneuver_file or None).maneuvers]
+        maneuvers = tuple(names[:2])
+    replace = dataclasses.replace
+    return replace(
+        config,
+        flights=replace(config.flights, maneuvers=tuple(maneuvers), duration_s=8.0),
+        hexapod=replace(config.hexapod, max_iterations=2, population=3, designs=1),
+        bench=replace(config.bench, verify_duration_s=3.0, omct_frequencies_rad_s=(1.0, 6.31)),
+        faults=replace(config.faults, types=("runaway",), legs=(1,), unguarded=False,
+                       workers=1),
+        feedback=replace(config.feedback, max_iterations=1),
+    )

@@ -87,6 +87,10 @@ class MeasuredCueing:
         }
         return cls(base, np.asarray(omega_rad_s, float), ratio)
 
+    def with_base(self, base: MotionCueing) -> MeasuredCueing:
+        """The same measured motion system behind another washout model."""
+        return MeasuredCueing(base, self.omega_rad_s, self.motion_system)
+
     def motion_system_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
         """M(jω) of ``axis``, interpolated and extrapolated as described in the module."""
         omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))

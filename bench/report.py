@@ -79,7 +79,9 @@ def _fmt(value: Any, digits: int = 3) -> str:
         return "–"
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, int | float):
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
         if not math.isfinite(value):
             return str(value)
         return f"{value:.{digits}g}" if abs(value) >= 10 ** (digits + 1) else f"{value:.{digits}f}"

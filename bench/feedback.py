@@ -1,0 +1,142 @@
+"""Fig. 1's feedback step: does the pilot's behaviour hold with the real motion system?
+
+The washout is tuned (paper Figs 5, 6) with a perfect motion system. Once the
+motion base is designed, its dynamics are measured on the bench
+(:mod:`bench.chain_omct`) and put into the same pilot-loop analysis as a
+:class:`bench.measured_cueing.MeasuredCueing`. The *reference* is the pilot
+adapted to the simulator with the tuned washout and a perfect motion system
+(Table 1, "Opt. washout"). The behaviour *holds* in an axis × task when that
+pilot, flying the simulator with the measured motion system, keeps a stable
+loop, a phase margin within ``phase_margin_tolerance_deg`` and a crossover
+within ``crossover_tolerance`` (relative) of the reference.
+
+Where it does not hold, the design iterates: :func:`refine_washout` re-tunes
+that axis's washout parameters (:data:`washout.washout_tuning.DEFAULT_FREE`,
+within :data:`~washout.washout_tuning.TUNABLE_BOUNDS`) for the least cost J
+(Eq. 1) with the measured motion system in the loop and the reference weights
+fixed: a bounded Nelder–Mead (``scipy.optimize``) in log-parameters started
+from the current set, i.e. a local refinement of the washout stage's optimum.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from scipy import optimize
+
+from bench.design_config import FeedbackSettings
+from bench.measured_cueing import MeasuredCueing
+from pilot.adaptation import Adaptation, adapt_weights
+from pilot.aircraft import AXES, TASKS, Aircraft
+from pilot.loop import evaluate_loop
+from pilot.pilot_model import PilotWeights
+from washout.washout_parameters import WashoutParameters
+from washout.washout_tuning import (
+    DEFAULT_FREE,
+    TUNABLE_BOUNDS,
+    axis_values,
+    washout_cueing,
+    with_axis_values,
+)
+
+__all__ = ["METRICS", "check_pilot_behaviour", "reference_pilots", "refine_washout"]
+
+#: Loop metrics compared in the check.
+METRICS = ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "cost", "closed_loop_stable")
+_UNSTABLE = 1e6
+
+
+def reference_pilots(
+    aircraft: Aircraft, washouts: Mapping[str, WashoutParameters], simulation_delay_s: float
+) -> dict[tuple[str, str], Adaptation]:
+    """The pilot adapted to the simulator with a perfect motion system, per (axis, task)."""
+    return {
+        (axis, task): adapt_weights(
+            aircraft, axis, task, "visual-motion",
+            cueing=washout_cueing(washouts[task], task, simulation_delay_s),
+        )
+        for task in TASKS
+        for axis in AXES
+    }
+
+
+def check_pilot_behaviour(
+    aircraft: Aircraft,
+    reference: Mapping[tuple[str, str], Adaptation],
+    washouts: Mapping[str, WashoutParameters],
+    motion: MeasuredCueing,
+    simulation_delay_s: float,
+    tolerance: FeedbackSettings,
+) -> list[dict[str, object]]:
+    """One row per axis × task: reference, with the measured motion system, re-adapted.
+
+    ``motion`` carries the measured motion-system response; its washout model is
+    replaced by each task's washout. Row keys: ``axis``, ``task``, ``holds``,
+    ``weights`` (reference), ``reference_*``, ``bench_*`` and ``readapted_*`` for
+    each of :data:`METRICS`, and ``readapted_weights``.
+    """
+    rows = []
+    for (axis, task), adapted in reference.items():
+        cueing = motion.with_base(washout_cueing(washouts[task], task, simulation_delay_s))
+        on_bench = evaluate_loop(aircraft, axis, task, adapted.weights, cueing=cueing)
+        readapted = adapt_weights(aircraft, axis, task, "visual-motion", cueing=cueing)
+        ref = adapted.metrics
+        holds = bool(
+            on_bench.closed_loop_stable
+            and abs(on_bench.phase_margin_deg - ref.phase_margin_deg)
+            <= tolerance.phase_margin_tolerance_deg
+            and abs(on_bench.crossover_rad_s / ref.crossover_rad_s - 1.0)
+            <= tolerance.crossover_tolerance
+        )
+        row: dict[str, object] = {"axis": axis, "task": task, "holds": holds,
+                                  "weights": adapted.weights.to_dict()}
+        for label, metrics in (("reference", ref), ("bench", on_bench),
+                               ("readapted", readapted.metrics)):
+            row.update({f"{label}_{key}": value for key, value in metrics.to_dict().items()
+                        if key in METRICS})
+        row["readapted_weights"] = readapted.weights.to_dict()
+        rows.append(row)
+    return rows
+
+
+def refine_washout(
+    aircraft: Aircraft,
+    axis: str,
+    task: str,
+    weights: PilotWeights,
+    params: WashoutParameters,
+    motion: MeasuredCueing,
+    simulation_delay_s: float,
+    max_evaluations: int = 400,
+) -> tuple[WashoutParameters, float, float]:
+    """Re-tune ``axis`` of ``params`` for the least J with the measured motion system.
+
+    Returns the refined set, and J before and after (inf if unstable).
+    """
+    names = [n for n in DEFAULT_FREE if n in axis_values(params, axis)]
+    low = np.log([TUNABLE_BOUNDS[n][0] for n in names])
+    high = np.log([TUNABLE_BOUNDS[n][1] for n in names])
+
+    def trial(x: np.ndarray) -> WashoutParameters:
+        values = dict(zip(names, np.exp(np.clip(x, low, high)), strict=True))
+        return with_axis_values(params, axis, values)
+
+    def cost(x: np.ndarray) -> float:
+        cueing = motion.with_base(washout_cueing(trial(x), task, simulation_delay_s))
+        value = evaluate_loop(aircraft, axis, task, weights, cueing=cueing).cost
+        return value if math.isfinite(value) else _UNSTABLE
+
+    start = np.clip(np.log([axis_values(params, axis)[n] for n in names]), low, high)
+    before = cost(start)
+    result = optimize.minimize(cost, start, method="Nelder-Mead",
+                               bounds=list(zip(low, high, strict=True)),
+                               options={"maxfev": max_evaluations, "xatol": 1e-3})
+    if result.fun >= before:
+        return params, _finite(before), _finite(before)
+    return trial(result.x), _finite(before), _finite(result.fun)
+
+
+def _finite(cost: float) -> float:
+    return math.inf if cost >= _UNSTABLE else cost
