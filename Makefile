@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/cuebench pilot table --plot $(OUT)/pilot
+	$(BIN)/cuebench design -o $(OUT)/design
 
 test: $(STAMP)
 	$(BIN)/ruff check .
