@@ -140,7 +140,9 @@ class BenchRecorder(Hook):
             from bench.rerun_log import write_recording
 
             reference = self.reference(self.log.time_s) if self.reference is not None else None
-            write_recording(self.rrd_path, self.log, reference)
+            write_recording(self.rrd_path, self.log, reference,
+                            force_rating_n=physics.force_rating_n,
+                            leg_radius_m=0.5 * float(physics.geometry.leg_diameter_m))
 
     def _build(self, physics: BenchPhysics) -> BenchLog:
         n, m = self._count, physics.model

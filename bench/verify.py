@@ -29,7 +29,7 @@ import os
 import numpy as np
 
 from bench.bench_log import BenchLog, BenchRecorder, ReferenceSeries
-from bench.physics import BenchPhysics
+from bench.physics import BenchEvent, BenchPhysics
 from bench.scenario import DEFAULT_CONTROL_PERIOD_S, Scenario
 from bench.trajectory_driver import TrajectoryDriver, interpolate_poses
 from models.kinematics import inverse_kinematics
@@ -233,11 +233,28 @@ def verify_trajectory(
     physics.reset(driver.initial_pose)
     reference = _reference(geometry, trajectory, driver)
     scenario = Scenario(physics, [], driver.duration_s, control_period_s)
-    recorder = BenchRecorder(physics, scenario.control_count, rrd_path=rrd_path,
-                             reference=reference)
+    recorder = BenchRecorder(physics, scenario.control_count, reference=reference)
     scenario.hooks = [driver, recorder]
-    scenario.run(progress=progress)
+    try:
+        scenario.run(progress=progress)
+    except BaseException:
+        if rrd_path is not None:  # the recording of a failed run, with its error event
+            _write(rrd_path, recorder.log, reference(recorder.log.time_s), physics)
+        raise
     log = recorder.log
     ref = reference(log.time_s)
-    return VerifyResult(log, ref, _summary(geometry, log, ref, limits, physics,
-                                           control_period_s))
+    summary = _summary(geometry, log, ref, limits, physics, control_period_s)
+    if rrd_path is not None:
+        end = float(log.time_s[-1]) if log.time_s.size else 0.0
+        verdicts = tuple(
+            BenchEvent(end, "check", f"{'PASS' if c['passed'] else 'FAIL'} {name}: {c['value']}")
+            for name, c in summary["checks"].items())
+        _write(rrd_path, dataclasses.replace(log, events=log.events + verdicts), ref, physics)
+    return VerifyResult(log, ref, summary)
+
+
+def _write(path, log: BenchLog, reference: ReferenceSeries, physics: BenchPhysics) -> None:
+    from bench.rerun_log import write_recording
+
+    write_recording(path, log, reference, force_rating_n=physics.force_rating_n,
+                    leg_radius_m=0.5 * float(physics.geometry.leg_diameter_m))

@@ -57,6 +57,14 @@ def test_recording_holds_the_mechanism_series_and_blueprint_entities(recorded) -
     assert summary["/world/base"]["static"]
 
 
+def test_verify_records_each_check_as_an_event_at_the_end(recorded) -> None:
+    path, result = recorded
+    events = read_events(path)
+    assert [text.split(":")[0] for _, text in events] == [
+        f"[check] PASS {name}" for name in result.summary["checks"]]
+    assert all(t == pytest.approx(result.log.time_s[-1]) for t, _ in events)
+
+
 def test_series_read_back_equal_the_log(recorded) -> None:
     path, result = recorded
     times, forces = read_scalar_series(path, "/legs/force")

@@ -58,7 +58,8 @@ def test_inspect_without_a_display_prints_the_summary(trajectory_csv, tmp_path, 
     capsys.readouterr()
     assert main(["inspect", str(rrd)]) == 0
     out = capsys.readouterr().out
-    assert "/legs/force" in out and "/world/legs" in out and "events: 0" in out
+    assert "/legs/force" in out and "/world/legs" in out and "events: 7" in out
+    assert "[check] PASS constraint_violation" in out
 
 
 @pytest.mark.parametrize(
