@@ -1,11 +1,213 @@
-"""Command-line commands of this stage (see ``bench.cli``)."""
+"""Command-line commands of this stage (see ``bench.cli``): ``cuebench washout …``.
+
+- ``washout omct``: the Objective Motion Cueing Test of a washout set.
+- ``washout run``: a flight file through the washout → trajectory CSV.
+- ``washout tune``: pilot-in-the-loop tuning (``--write DIR`` regenerates the
+  shipped Wright Flyer sets: ``cuebench washout tune --write washout/data``).
+- ``washout map``: the cost map J(ω_n(Lp), ω_n(Hp)) of Fig. 11.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+from pathlib import Path
 
 __all__ = ["register"]
+
+AXES = ("pitch", "roll")
+TASKS = ("disturbance", "maneuver")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add this stage's commands to the ``cuebench`` parser."""
+    washout = subparsers.add_parser("washout", help="classical washout (paper step 2)")
+    commands = washout.add_subparsers(dest="washout_command", required=True, metavar="COMMAND")
+
+    omct = commands.add_parser("omct", help="Objective Motion Cueing Test (ICAO 9625)")
+    omct.add_argument("--params", default=None, help="washout set (.json/.toml); default CW2")
+    omct.add_argument("--dt", type=float, default=0.01, help="sample time [s] (default 0.01)")
+    omct.add_argument("--json", action="store_true", help="print JSON")
+    omct.add_argument("--plot", metavar="FILE", default=None, help="write Bode plots to FILE")
+    omct.set_defaults(handler=_omct)
+
+    run = commands.add_parser("run", help="filter a flight file into a platform trajectory")
+    run.add_argument("--flight", required=True, help="flight file (CSV, see pilot.flight_file)")
+    run.add_argument("--params", default=None,
+                     help="washout set; default the tuned Wright Flyer set, else CW2")
+    run.add_argument("-o", "--output", required=True, help="trajectory CSV to write")
+    run.add_argument("--json", action="store_true", help="print a JSON summary")
+    run.set_defaults(handler=_run)
+
+    def loop_options(parser: argparse.ArgumentParser, required: bool) -> None:
+        parser.add_argument("--axis", required=required, default=None, metavar="{pitch,roll}")
+        parser.add_argument("--task", required=required, default=None,
+                            metavar="{disturbance,maneuver}")
+        parser.add_argument("--aircraft", default=None,
+                            help="aircraft file or shipped name (default wright_flyer)")
+        parser.add_argument("--params", default=None, help="start / base washout set")
+        parser.add_argument("--json", action="store_true", help="print JSON")
+
+    tune = commands.add_parser("tune", help="tune the washout with the pilot model in the loop")
+    loop_options(tune, required=False)
+    tune.add_argument("--free", default=None, metavar="NAME,…",
+                      help="tunable parameters (default omega_hp_rad_s,omega_lp_rad_s,"
+                           "rotation_gain,tilt_gain)")
+    tune.add_argument("--write", metavar="DIR", default=None,
+                      help="write the tuned sets per task (both axes) into DIR")
+    tune.set_defaults(handler=_tune)
+
+    cost_map = commands.add_parser("map", help="cost map J(ω_n(Lp), ω_n(Hp)) (Fig. 11)")
+    loop_options(cost_map, required=True)
+    cost_map.add_argument("--points", type=int, default=15, help="grid points per axis")
+    cost_map.add_argument("--plot", metavar="FILE", default=None, help="write a contour plot")
+    cost_map.set_defaults(handler=_map)
+
+
+def _load_params(path):
+    from washout.washout_parameters import load_washout_parameters
+
+    return load_washout_parameters(path)
+
+
+def _print(args: argparse.Namespace, data: object, text: str) -> None:
+    print(json.dumps(data, indent=2) if args.json else text)
+
+
+def _omct(args: argparse.Namespace) -> int:
+    from washout.omct import plot_omct, run_omct
+
+    result = run_omct(_load_params(args.params), dt_s=args.dt)
+    lines = [f"OMCT of '{result['params']}' (dt = {result['dt_s']} s); gain / phase [deg]",
+             "ω [rad/s]    " + "".join(f"{w:>14.3f}" for w in result["frequencies_rad_s"])]
+    for name, data in result["tests"].items():
+        cells = "".join(f"{g:>7.3g}/{p:>6.1f}" for g, p in zip(data["gain"], data["phase_deg"],
+                                                               strict=True))
+        lines.append(f"{name:<13}{cells}  [{data['gain_unit']}]")
+    _print(args, result, "\n".join(lines))
+    if args.plot:
+        plot_omct(result, args.plot)
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    from pilot import read_flight_file
+    from washout.classical_washout import ClassicalWashout
+    from washout.washout_parameters import default_run_parameters
+
+    flight = read_flight_file(args.flight)
+    params = default_run_parameters() if args.params is None else _load_params(args.params)
+    washout = ClassicalWashout(params, 1.0 / flight.sample_rate_hz)
+    trajectory = washout.run(flight.specific_force_body, flight.angular_rate_body,
+                             t0_s=float(flight.t_s[0]))
+    trajectory.to_csv(args.output)
+    peaks = dict(zip(("x", "y", "z", "phi", "theta", "psi"),
+                     (float(v) for v in abs(trajectory.pose).max(axis=0)), strict=True))
+    summary = {"flight": str(args.flight), "params": params.name, "output": str(args.output),
+               "samples": len(trajectory), "peak_abs_pose": peaks}
+    text = (f"{len(trajectory)} samples, washout '{params.name}' → {args.output}\n"
+            + "peak |pose|: " + ", ".join(
+                f"{k}={v:.3f} m" if k in "xyz" else f"{k}={math.degrees(v):.2f}°"
+                for k, v in peaks.items()))
+    _print(args, summary, text)
+    return 0
+
+
+def _selection(args: argparse.Namespace) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    from washout.washout_tuning import TuningError
+
+    for name, value, allowed in (("axis", args.axis, AXES), ("task", args.task, TASKS)):
+        if value is not None and value not in allowed:
+            raise TuningError(f"{name} must be one of {', '.join(allowed)} (got {value!r})")
+    return ((args.axis,) if args.axis else AXES), ((args.task,) if args.task else TASKS)
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from pilot import load_aircraft
+    from pilot.progress import Progress
+    from washout.washout_parameters import save_washout_parameters
+    from washout.washout_tuning import DEFAULT_FREE, TuningError, tune_washout, with_axis_values
+
+    axes, tasks = _selection(args)
+    if args.write and len(axes) != len(AXES):
+        raise TuningError("--write needs both axes (leave out --axis)")
+    aircraft = load_aircraft(args.aircraft)
+    base = _load_params(args.params)
+    free = DEFAULT_FREE if args.free is None else tuple(
+        n.strip() for n in args.free.split(",") if n.strip())
+    meter = Progress("washout tune", len(axes) * len(tasks))
+    results, merged = [], {}
+    for task in tasks:
+        params = base
+        for axis in axes:
+            tuning = tune_washout(aircraft, axis, task, params=base, free=free)
+            results.append(tuning.to_dict())
+            params = with_axis_values(params, axis, tuning.values)
+            meter.advance(f"{axis} {task}: J/J_real = "
+                          f"{tuning.cost / tuning.cost_real_flight:.3f}")
+        merged[task] = params
+    lines = []
+    for r in results:
+        values = ", ".join(f"{k}={v:.4g}" for k, v in r["values"].items())
+        start = "unstable" if r["cost_start"] is None else f"{r['cost_start']:.4g}"
+        lines.append(f"{r['axis']} {r['task']}: {values}; J = {r['cost']:.4g} "
+                     f"(start {start}, real flight {r['cost_real_flight']:.4g})")
+    if args.write:
+        out = Path(args.write)
+        for task, params in merged.items():
+            name = "wright_flyer_optimal.json" if task == "maneuver" \
+                else f"wright_flyer_optimal_{task}.json"
+            tuned = _named(params, aircraft.name, task, base.name)
+            save_washout_parameters(tuned, out / name)
+            lines.append(f"wrote {out / name}")
+    _print(args, results, "\n".join(lines))
+    return 0
+
+
+def _named(params, aircraft: str, task: str, base: str):
+    import dataclasses
+
+    return dataclasses.replace(
+        params, name=f"{aircraft} optimal ({task})",
+        source=(f"cuebench washout tune --write (from {base}): pitch and roll tuned for the "
+                f"{task} task with the real-flight pilot weights fixed, cost J of Eq. 1, "
+                "70 ms simulation delay"),
+    )
+
+
+def _map(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from pilot import load_aircraft
+    from washout.washout_parameters import WRIGHT_FLYER_OPTIMAL_PATH
+    from washout.washout_tuning import cost_map, optimal_parameters, plot_cost_map
+
+    axes, tasks = _selection(args)
+    aircraft = load_aircraft(args.aircraft)
+    if args.params is None and aircraft.name == "wright_flyer" \
+            and WRIGHT_FLYER_OPTIMAL_PATH.exists():
+        params = optimal_parameters(tasks[0])
+    else:
+        params = _load_params(args.params)
+    if args.points < 3:
+        from washout.washout_tuning import TuningError
+
+        raise TuningError(f"--points must be >= 3 (got {args.points})")
+    result = cost_map(aircraft, axes[0], tasks[0], params=params,
+                      omega_lp_rad_s=np.logspace(-1.0, 1.3, args.points),
+                      omega_hp_rad_s=np.logspace(-1.5, 1.0, args.points))
+    best = result["minimum"]
+    lines = [f"J(ω_n(Lp), ω_n(Hp)) / J(real flight), {axes[0]} {tasks[0]}, around "
+             f"'{result['params']}' (—: unstable)",
+             "Lp \\ Hp " + "".join(f"{w:>7.3g}" for w in result["omega_hp_rad_s"])]
+    for w_lp, row in zip(result["omega_lp_rad_s"], result["cost"], strict=True):
+        lines.append(f"{w_lp:>7.3g} " + "".join(
+            "      —" if c is None else f"{c / result['cost_real_flight']:>7.3f}" for c in row))
+    lines.append(f"minimum: ω_n(Lp) = {best['omega_lp_rad_s']:.3g}, ω_n(Hp) = "
+                 f"{best['omega_hp_rad_s']:.3g} rad/s, J = {best['cost']:.4g}"
+                 f"{'' if best['interior'] else ' (on the grid edge)'}")
+    _print(args, result, "\n".join(lines))
+    if args.plot:
+        plot_cost_map(result, args.plot)
+    return 0

@@ -1,0 +1,435 @@
+"""Pilot-in-the-loop tuning of the washout (paper step 2: Figs 5, 10, 11; Table 1).
+
+The pilot's weights are fixed at their real-flight (visual and motion)
+adaptation; the washout's pitch or roll parameters are then chosen to minimise
+the same cost J (Eq. 1, same Q and R) of the pilot–simulated-aircraft loop
+(Fig. 5: 70 ms simulation delay, perfect motion system), evaluated by
+:func:`pilot.evaluate_loop` with :class:`WashoutCueing`. Finally the pilot is
+re-adapted (:func:`pilot.adapt_weights` with the cueing, all weights free) to
+the simulator with CW2 and with the optimised washout: Table 1's rows
+"CW2 washout" and "Opt. washout".
+
+Choices (ours, documented):
+
+- Free parameters, per axis: the rotational high-pass ω_n(Hp), the tilt
+  low-pass ω_n(Lp), the rotational gain kω and the tilt gain kf (the
+  translational gain of surge for pitch, sway for roll), in the box
+  ω ∈ [0.1, 10] rad/s, k ∈ [0.3, 1]. Gains matter: with CW2's kω = 0.6 and the
+  real-flight weights the pitch loops are unstable. No gain above one (a cue
+  stronger than the aircraft's is not simulation); no ω below the lowest OMCT
+  frequency (0.1 rad/s), a stand-in for the motion space the paper sizes later.
+  Damping stays at CW2's ζ = 1 (it moves J by < 2 %).
+- Roll: in the maneuver task (coordinated) the lateral specific force is zero,
+  so only the high-pass acts (paper text). In the disturbance task the gust
+  rolls the aircraft uncoordinated, g·sin φ reaches the tilt coordination and
+  ω_n(Lp) matters, as the paper's Fig. 11 (roll disturbance task) shows.
+- Search: a coarse grid over (ω_n(Hp), ω_n(Lp)) at the start gains and at unit
+  gains, then bounded Nelder–Mead (scipy.optimize) in log-frequency.
+- Distance between two pilot frequency responses H_a, H_b:
+  d = rms over 200 log-spaced ω in [0.1, 20] rad/s of |ln H_a − ln H_b|
+  = sqrt(mean(ln²|H_a/H_b| + ∠²(H_a/H_b))), log-magnitude in nepers and phase
+  in radians (1 Np = 8.69 dB); the log-magnitude rms [dB] and phase rms [deg]
+  are reported too.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize
+
+from pilot.validation import InputError
+from washout.washout_cueing import DEFAULT_SIMULATION_DELAY_S, WashoutCueing
+from washout.washout_parameters import (
+    WRIGHT_FLYER_OPTIMAL_DISTURBANCE_PATH,
+    WRIGHT_FLYER_OPTIMAL_PATH,
+    WashoutParameters,
+    load_washout_parameters,
+)
+
+__all__ = [
+    "DEFAULT_FREE",
+    "DISTANCE_OMEGA_RAD_S",
+    "TUNABLE_BOUNDS",
+    "WashoutTuning",
+    "axis_values",
+    "cost_map",
+    "optimal_parameters",
+    "pilot_distance",
+    "plot_cost_map",
+    "simulator_conditions",
+    "simulator_rows",
+    "tune_washout",
+    "washout_cueing",
+    "with_axis_values",
+]
+
+#: Bounds of every tunable parameter of one axis.
+TUNABLE_BOUNDS: dict[str, tuple[float, float]] = {
+    "omega_hp_rad_s": (0.1, 10.0),
+    "omega_lp_rad_s": (0.1, 10.0),
+    "rotation_gain": (0.3, 1.0),
+    "tilt_gain": (0.3, 1.0),
+    "zeta_hp": (0.3, 2.0),
+    "zeta_lp": (0.3, 2.0),
+}
+#: Parameters tuned by default.
+DEFAULT_FREE = ("omega_hp_rad_s", "omega_lp_rad_s", "rotation_gain", "tilt_gain")
+#: Frequencies of the pilot-response distance [rad/s].
+DISTANCE_OMEGA_RAD_S = np.logspace(-1.0, math.log10(20.0), 200)
+_LOG = ("omega_hp_rad_s", "omega_lp_rad_s")
+_TILT_ONLY = ("omega_lp_rad_s", "tilt_gain", "zeta_lp")
+_UNSTABLE = 1e6
+AXES = ("pitch", "roll")
+TASKS = ("disturbance", "maneuver")
+
+
+class TuningError(InputError):
+    """A tuning request that cannot be met (unknown parameter, nothing stable)."""
+
+
+def _channels(axis: str) -> tuple[str, str, str]:
+    """Names of the rotational, tilt and translational channels of ``axis``."""
+    if axis == "pitch":
+        return "pitch", "tilt_pitch", "surge"
+    if axis == "roll":
+        return "roll", "tilt_roll", "sway"
+    raise TuningError(f"axis must be 'pitch' or 'roll' (got {axis!r})")
+
+
+def axis_values(params: WashoutParameters, axis: str) -> dict[str, float]:
+    """The tunable parameters of ``axis`` in ``params``."""
+    rot, tilt, trans = (getattr(params, name) for name in _channels(axis))
+    return {
+        "omega_hp_rad_s": rot.omega_hp_rad_s, "omega_lp_rad_s": tilt.omega_lp_rad_s,
+        "rotation_gain": rot.gain, "tilt_gain": trans.gain,
+        "zeta_hp": rot.zeta_hp, "zeta_lp": tilt.zeta_lp,
+    }
+
+
+def with_axis_values(params: WashoutParameters, axis: str,
+                     values: Mapping[str, float], name: str | None = None) -> WashoutParameters:
+    """``params`` with some tunable parameters of ``axis`` replaced."""
+    unknown = set(values) - set(TUNABLE_BOUNDS)
+    if unknown:
+        raise TuningError(f"unknown tunable parameter(s) {sorted(unknown)} "
+                          f"(allowed: {', '.join(TUNABLE_BOUNDS)})")
+    v = {**axis_values(params, axis), **{k: float(x) for k, x in values.items()}}
+    rot_name, tilt_name, trans_name = _channels(axis)
+    replace = dataclasses.replace
+    return replace(
+        params,
+        name=params.name if name is None else name,
+        **{
+            rot_name: replace(getattr(params, rot_name), omega_hp_rad_s=v["omega_hp_rad_s"],
+                              gain=v["rotation_gain"], zeta_hp=v["zeta_hp"]),
+            tilt_name: replace(getattr(params, tilt_name), omega_lp_rad_s=v["omega_lp_rad_s"],
+                               zeta_lp=v["zeta_lp"]),
+            trans_name: replace(getattr(params, trans_name), gain=v["tilt_gain"]),
+        },
+    )
+
+
+def washout_cueing(params: WashoutParameters, task: str,
+                   simulation_delay_s: float = DEFAULT_SIMULATION_DELAY_S) -> WashoutCueing:
+    """The cueing of ``params`` in ``task``: roll tilt coordination only when disturbed."""
+    if task not in TASKS:
+        raise TuningError(f"task must be one of {', '.join(TASKS)} (got {task!r})")
+    return WashoutCueing(params, simulation_delay_s, roll_tilt_coordination=task == "disturbance")
+
+
+def _real_flight(aircraft, axis: str, task: str, weights=None):
+    from pilot import adapt_weights, evaluate_loop
+
+    if weights is None:
+        return adapt_weights(aircraft, axis, task, "visual-motion").weights, None
+    return weights, evaluate_loop(aircraft, axis, task, weights)
+
+
+@dataclass(frozen=True)
+class WashoutTuning:
+    """Result of :func:`tune_washout`.
+
+    Attributes
+    ----------
+    axis, task : str
+    params : WashoutParameters
+        The start set with the optimised values of ``axis``.
+    values : dict
+        The optimised tunable parameters.
+    cost, cost_start, cost_real_flight : float
+        J with the optimised washout, with the start set (inf if unstable) and
+        in real flight (no cueing), all with the fixed real-flight weights.
+    evaluations : int
+        Loop evaluations used.
+    """
+
+    axis: str
+    task: str
+    params: WashoutParameters
+    values: dict[str, float]
+    cost: float
+    cost_start: float
+    cost_real_flight: float
+    evaluations: int
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready mapping (non-finite costs become None)."""
+        def num(x: float) -> float | None:
+            return x if math.isfinite(x) else None
+
+        return {"axis": self.axis, "task": self.task, "values": self.values,
+                "cost": num(self.cost), "cost_start": num(self.cost_start),
+                "cost_real_flight": num(self.cost_real_flight),
+                "cost_ratio_to_real_flight": num(self.cost / self.cost_real_flight),
+                "evaluations": self.evaluations}
+
+
+def tune_washout(
+    aircraft,
+    axis: str,
+    task: str,
+    weights=None,
+    *,
+    params: WashoutParameters | None = None,
+    free: Sequence[str] = DEFAULT_FREE,
+    simulation_delay_s: float = DEFAULT_SIMULATION_DELAY_S,
+    grid_points: int = 9,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+) -> WashoutTuning:
+    """Washout parameters of ``axis`` minimising J with the pilot weights fixed.
+
+    Parameters
+    ----------
+    aircraft : pilot.Aircraft
+    axis : {'pitch', 'roll'}
+    task : {'disturbance', 'maneuver'}
+    weights : pilot.PilotWeights, optional
+        Fixed pilot weights; default: the real-flight visual-and-motion adaptation.
+    params : WashoutParameters, optional
+        Start set (default CW2); its other parameters are kept.
+    free : sequence of str
+        Names from :data:`TUNABLE_BOUNDS`.
+    bounds : mapping, optional
+        Replacements of :data:`TUNABLE_BOUNDS` entries.
+    grid_points : int
+        Points per frequency of the start grid.
+    """
+    from pilot import evaluate_loop
+
+    params = load_washout_parameters() if params is None else params
+    with_axis_values(params, axis, dict.fromkeys(free, 1.0))  # checks the names
+    box = {**TUNABLE_BOUNDS, **(bounds or {})}
+    if not washout_cueing(params, task).roll_tilt_coordination and axis == "roll":
+        # Coordinated roll: the tilt channel has no influence, so it is not tuned.
+        free = [n for n in free if n not in _TILT_ONLY]
+    free = tuple(free)
+    weights, real = _real_flight(aircraft, axis, task, weights)
+    real = evaluate_loop(aircraft, axis, task, weights) if real is None else real
+    evaluations = 0
+
+    def to_values(x: np.ndarray) -> dict[str, float]:
+        out = {}
+        for name, value in zip(free, x, strict=True):
+            low, high = box[name]
+            value = math.exp(value) if name in _LOG else value
+            out[name] = float(min(max(value, low), high))
+        return out
+
+    def cost_of(values: Mapping[str, float]) -> float:
+        nonlocal evaluations
+        evaluations += 1
+        cueing = washout_cueing(with_axis_values(params, axis, values), task, simulation_delay_s)
+        return evaluate_loop(aircraft, axis, task, weights, cueing=cueing).cost
+
+    def objective(x: np.ndarray) -> float:
+        cost = cost_of(to_values(x))
+        return cost if math.isfinite(cost) else _UNSTABLE
+
+    start_values = axis_values(params, axis)
+    cost_start = cost_of({})
+    limits = [tuple(math.log(b) for b in box[n]) if n in _LOG else box[n] for n in free]
+    best_x, best_cost = None, math.inf
+    grids = [np.linspace(*limits[i], grid_points) if n in _LOG else None
+             for i, n in enumerate(free)]
+    for gains_at_one in (False, True):
+        base = np.array([
+            (math.log(start_values[n]) if n in _LOG else
+             (box[n][1] if gains_at_one else start_values[n]))
+            for n in free
+        ])
+        log_axes = [i for i, g in enumerate(grids) if g is not None]
+        for point in np.stack(np.meshgrid(*[grids[i] for i in log_axes]), -1).reshape(
+                -1, len(log_axes)):
+            x = base.copy()
+            x[log_axes] = point
+            cost = objective(x)
+            if cost < best_cost:
+                best_x, best_cost = x, cost
+    if best_cost >= _UNSTABLE:
+        raise TuningError(f"no washout in the search box gives a stable {axis} {task} loop "
+                          "with the real-flight pilot weights")
+    x0 = np.clip(best_x, [b[0] for b in limits], [b[1] for b in limits])
+    for _ in range(2):  # one restart: Nelder–Mead's simplex can collapse early
+        result = optimize.minimize(objective, x0, method="Nelder-Mead", bounds=limits,
+                                   options={"xatol": 1e-3, "fatol": 1e-9, "maxiter": 600})
+        x0 = result.x
+    values = to_values(result.x)
+    tuned = with_axis_values(params, axis, values, name=f"{params.name} tuned ({axis} {task})")
+    return WashoutTuning(axis, task, tuned, values, cost_of(values), cost_start, real.cost,
+                         evaluations)
+
+
+def cost_map(
+    aircraft,
+    axis: str,
+    task: str,
+    weights=None,
+    *,
+    params: WashoutParameters | None = None,
+    omega_lp_rad_s=None,
+    omega_hp_rad_s=None,
+    simulation_delay_s: float = DEFAULT_SIMULATION_DELAY_S,
+) -> dict[str, object]:
+    """The cost J(ω_n(Lp), ω_n(Hp)) on a grid (Fig. 11), other parameters from ``params``.
+
+    Returns ``{"axis", "task", "params", "omega_lp_rad_s", "omega_hp_rad_s",
+    "cost": rows over ω_n(Lp) of columns over ω_n(Hp) (None: unstable),
+    "cost_real_flight", "minimum": {"omega_lp_rad_s", "omega_hp_rad_s", "cost",
+    "interior"}}``.
+    """
+    from pilot import evaluate_loop
+
+    params = load_washout_parameters() if params is None else params
+    lp = np.logspace(-1.0, 1.3, 15) if omega_lp_rad_s is None else np.asarray(omega_lp_rad_s)
+    hp = np.logspace(-1.5, 1.0, 15) if omega_hp_rad_s is None else np.asarray(omega_hp_rad_s)
+    weights, real = _real_flight(aircraft, axis, task, weights)
+    real = evaluate_loop(aircraft, axis, task, weights) if real is None else real
+    cost = np.empty((lp.size, hp.size))
+    for i, w_lp in enumerate(lp):
+        for j, w_hp in enumerate(hp):
+            trial = with_axis_values(params, axis, {"omega_lp_rad_s": w_lp,
+                                                    "omega_hp_rad_s": w_hp})
+            cost[i, j] = evaluate_loop(aircraft, axis, task, weights,
+                                       cueing=washout_cueing(trial, task,
+                                                             simulation_delay_s)).cost
+    if not np.any(np.isfinite(cost)):
+        raise TuningError(f"the {axis} {task} loop is unstable on the whole grid")
+    i, j = np.unravel_index(np.argmin(np.where(np.isfinite(cost), cost, np.inf)), cost.shape)
+    return {
+        "axis": axis, "task": task, "params": params.name,
+        "omega_lp_rad_s": lp.tolist(), "omega_hp_rad_s": hp.tolist(),
+        "cost": [[float(c) if math.isfinite(c) else None for c in row] for row in cost],
+        "cost_real_flight": real.cost,
+        "minimum": {"omega_lp_rad_s": float(lp[i]), "omega_hp_rad_s": float(hp[j]),
+                    "cost": float(cost[i, j]),
+                    "interior": bool(0 < i < lp.size - 1 and 0 < j < hp.size - 1)},
+    }
+
+
+def plot_cost_map(result: Mapping[str, object], path) -> None:
+    """Contour plot of a :func:`cost_map` result (J / J_real flight, log levels), atomically."""
+    import matplotlib.pyplot as plt
+
+    from pilot.atomic_write import atomic_path
+
+    lp, hp = np.asarray(result["omega_lp_rad_s"]), np.asarray(result["omega_hp_rad_s"])
+    cost = np.array([[np.nan if c is None else c for c in row] for row in result["cost"]])
+    ratio = cost / float(result["cost_real_flight"])
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    levels = np.geomspace(np.nanmin(ratio), min(np.nanmax(ratio), 20 * np.nanmin(ratio)), 15)
+    contour = ax.contourf(hp, lp, ratio, levels=levels, cmap="viridis_r", extend="max")
+    fig.colorbar(contour, ax=ax, label="J / J(real flight)")
+    ax.contour(hp, lp, np.isnan(ratio).astype(float), levels=[0.5], colors="red")
+    best = result["minimum"]
+    ax.plot(best["omega_hp_rad_s"], best["omega_lp_rad_s"], "w*", markersize=14)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("ω_n(Hp), rotation high-pass [rad/s]")
+    ax.set_ylabel("ω_n(Lp), tilt-coordination low-pass [rad/s]")
+    ax.set_title(f"Cost J, {result['axis']} {result['task']} task (Fig. 11); "
+                 "red: unstable boundary")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp)
+    plt.close(fig)
+
+
+def pilot_distance(h_a: np.ndarray, h_b: np.ndarray) -> dict[str, float]:
+    """Distance between two pilot frequency responses on the same grid.
+
+    ``distance`` = rms |ln H_a − ln H_b| (nepers and radians combined),
+    ``magnitude_db_rms`` = rms of 20·log10|H_a/H_b|, ``phase_deg_rms`` = rms
+    of the phase difference [deg].
+    """
+    ratio = np.asarray(h_a, dtype=complex) / np.asarray(h_b, dtype=complex)
+    log_mag, phase = np.log(np.abs(ratio)), np.angle(ratio)
+    return {
+        "distance": float(np.sqrt(np.mean(log_mag**2 + phase**2))),
+        "magnitude_db_rms": float(np.sqrt(np.mean((20 / math.log(10) * log_mag) ** 2))),
+        "phase_deg_rms": float(np.degrees(np.sqrt(np.mean(phase**2)))),
+    }
+
+
+def optimal_parameters(task: str) -> WashoutParameters:
+    """The shipped tuned Wright Flyer set of ``task``."""
+    path = WRIGHT_FLYER_OPTIMAL_DISTURBANCE_PATH if task == "disturbance" \
+        else WRIGHT_FLYER_OPTIMAL_PATH
+    return load_washout_parameters(path)
+
+
+def simulator_conditions(task: str, optimal: WashoutParameters | None = None,
+                         simulation_delay_s: float = DEFAULT_SIMULATION_DELAY_S) -> dict:
+    """``{"cw2": cueing, "optimal": cueing}`` of ``task`` (MotionCueing objects)."""
+    optimal = optimal_parameters(task) if optimal is None else optimal
+    return {"cw2": washout_cueing(load_washout_parameters(), task, simulation_delay_s),
+            "optimal": washout_cueing(optimal, task, simulation_delay_s)}
+
+
+def simulator_rows(aircraft, optimal: Mapping[str, WashoutParameters] | None = None, *,
+                   progress: bool = False) -> list[dict[str, object]]:
+    """Table 1's simulator rows ("cw2", "optimal") for every axis × task.
+
+    Each row has the keys of ``pilot.table.pilot_table`` rows plus
+    ``pilot_distance`` (:func:`pilot_distance` of the re-adapted pilot to the
+    real-flight visual-and-motion pilot) and ``std_error_gap_deg``
+    (|σ_e − σ_e(real flight)|).
+
+    Parameters
+    ----------
+    optimal : mapping task → WashoutParameters, optional
+        Default: the shipped Wright Flyer sets (:func:`optimal_parameters`).
+    """
+    from pilot import adapt_weights, pilot_response
+    from pilot.paper_table import paper_table1
+    from pilot.progress import Progress
+    from pilot.table import paper_distance
+
+    published = {(r.axis, r.task, r.feedback): r.to_dict() for r in paper_table1()}
+    meter = Progress("washout rows", len(TASKS) * len(AXES) * 2, enabled=progress)
+    rows = []
+    for task in TASKS:
+        conditions = simulator_conditions(task, None if optimal is None else optimal[task])
+        for axis in AXES:
+            real = adapt_weights(aircraft, axis, task, "visual-motion")
+            h_real = pilot_response(aircraft, axis, task, real.weights, DISTANCE_OMEGA_RAD_S)
+            for name, cueing in conditions.items():
+                adapted = adapt_weights(aircraft, axis, task, "visual-motion", cueing=cueing)
+                row = adapted.to_dict()
+                row["feedback"] = name
+                h_sim = pilot_response(aircraft, axis, task, adapted.weights,
+                                       DISTANCE_OMEGA_RAD_S, cueing=cueing)
+                row["pilot_distance"] = pilot_distance(h_sim, h_real)
+                row["std_error_gap_deg"] = abs(adapted.metrics.std_error_deg
+                                               - real.metrics.std_error_deg)
+                paper = published.get((axis, task, name)) \
+                    if aircraft.name == "wright_flyer" else None
+                row["paper"] = paper
+                row["distance"] = None if paper is None else paper_distance(row, paper)
+                rows.append(row)
+                meter.advance(f"{axis} {task} {name}")
+    return rows
