@@ -98,13 +98,17 @@ def _table(args: argparse.Namespace) -> int:
     aircraft = load_aircraft(args.aircraft)
     conditions = _extra_conditions(args)
     rows = pilot_table(aircraft, conditions, progress=True)
+    from washout.washout_tuning import simulator_extension  # issue 3: simulator rows
+
+    rows, simulator = simulator_extension(aircraft, rows, progress=True)
     _print(args, rows, f"{_modes_text(aircraft)}\n\n{format_table(rows)}")
     if args.plot:
         out = Path(args.plot)
         written = [plot_aircraft_bode(aircraft, out / "aircraft_bode.png")]
         for task in TASKS:
             written.append(plot_pilot_bode(aircraft, rows, out / f"pilot_bode_{task}.png",
-                                           task=task, conditions=conditions))
+                                           task=task,
+                                           conditions={**conditions, **simulator[task]}))
         if not args.json:
             print("plots: " + ", ".join(str(p) for p in written))
     return 0

@@ -62,8 +62,10 @@ __all__ = [
     "pilot_distance",
     "plot_cost_map",
     "simulator_conditions",
+    "simulator_extension",
     "simulator_rows",
     "tune_washout",
+    "tuned_parameters",
     "washout_cueing",
     "with_axis_values",
 ]
@@ -375,6 +377,16 @@ def pilot_distance(h_a: np.ndarray, h_b: np.ndarray) -> dict[str, float]:
     }
 
 
+def tuned_parameters(aircraft, task: str, params: WashoutParameters | None = None,
+                     free: Sequence[str] = DEFAULT_FREE) -> WashoutParameters:
+    """``params`` (default CW2) with pitch and roll both tuned for ``task``."""
+    tuned = load_washout_parameters() if params is None else params
+    for axis in AXES:
+        result = tune_washout(aircraft, axis, task, params=params, free=free)
+        tuned = with_axis_values(tuned, axis, result.values)
+    return tuned
+
+
 def optimal_parameters(task: str) -> WashoutParameters:
     """The shipped tuned Wright Flyer set of ``task``."""
     path = WRIGHT_FLYER_OPTIMAL_DISTURBANCE_PATH if task == "disturbance" \
@@ -402,18 +414,20 @@ def simulator_rows(aircraft, optimal: Mapping[str, WashoutParameters] | None = N
     Parameters
     ----------
     optimal : mapping task → WashoutParameters, optional
-        Default: the shipped Wright Flyer sets (:func:`optimal_parameters`).
+        Default: the shipped sets (:func:`optimal_parameters`) for the Wright
+        Flyer, else tuned now (:func:`tuned_parameters`).
     """
     from pilot import adapt_weights, pilot_response
     from pilot.paper_table import paper_table1
     from pilot.progress import Progress
     from pilot.table import paper_distance
 
+    optimal = _optimal_sets(aircraft) if optimal is None else optimal
     published = {(r.axis, r.task, r.feedback): r.to_dict() for r in paper_table1()}
     meter = Progress("washout rows", len(TASKS) * len(AXES) * 2, enabled=progress)
     rows = []
     for task in TASKS:
-        conditions = simulator_conditions(task, None if optimal is None else optimal[task])
+        conditions = simulator_conditions(task, optimal[task])
         for axis in AXES:
             real = adapt_weights(aircraft, axis, task, "visual-motion")
             h_real = pilot_response(aircraft, axis, task, real.weights, DISTANCE_OMEGA_RAD_S)
@@ -433,3 +447,23 @@ def simulator_rows(aircraft, optimal: Mapping[str, WashoutParameters] | None = N
                 rows.append(row)
                 meter.advance(f"{axis} {task} {name}")
     return rows
+
+
+def _optimal_sets(aircraft) -> dict[str, WashoutParameters]:
+    if aircraft.name == "wright_flyer":
+        return {task: optimal_parameters(task) for task in TASKS}
+    return {task: tuned_parameters(aircraft, task) for task in TASKS}
+
+
+def simulator_extension(aircraft, rows: list[dict[str, object]], *, progress: bool = False):
+    """Table 1 rows with the simulator rows added, and the cueing per task for Fig. 10.
+
+    Returns ``(rows, {task: {"cw2": cueing, "optimal": cueing}})``; the rows are
+    ordered task, axis, then feedback (real flight first). Used by
+    ``cuebench pilot table``.
+    """
+    optimal = _optimal_sets(aircraft)
+    extra = simulator_rows(aircraft, optimal, progress=progress)
+    combined = sorted([*rows, *extra],
+                      key=lambda r: (TASKS.index(r["task"]), AXES.index(r["axis"])))
+    return combined, {task: simulator_conditions(task, optimal[task]) for task in TASKS}
