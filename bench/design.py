@@ -206,7 +206,7 @@ def _washout_stage(context: _Context, directory: Path) -> dict[str, Any]:
             params = initial
             for axis in AXES:
                 result = tuning(aircraft, axis, task, real[axis, task], params=params,
-                                simulation_delay_s=delay)
+                                simulation_delay_s=delay, grid_points=config.washout.grid_points)
                 params = result.params
                 tunings.append(result.to_dict())
                 bar.advance(f"{axis} {task}: J {result.cost_start:.3g} → {result.cost:.3g}")

@@ -77,13 +77,18 @@ class WashoutSettings:
         True: optimise the break frequencies in the pilot loop; False: keep ``initial``.
     simulation_delay_s : float
         Lumped simulation time delay of Fig. 5 [s], in [0, 0.5].
+    grid_points : int
+        Points per break frequency of the tuning's start grid
+        (:func:`washout.washout_tuning.tune_washout`), 2–50.
     """
 
     initial: WashoutParameters
     tune: bool = True
     simulation_delay_s: float = 0.07
+    grid_points: int = 9
 
     def __post_init__(self) -> None:
+        _positive_int("grid_points", self.grid_points, 2, 50)
         require_range(
             "simulation_delay_s", self.simulation_delay_s, 0.0, 0.5, error=DesignConfigError
         )
@@ -366,7 +371,8 @@ def load_design_config(path: str | os.PathLike[str] | None = None) -> DesignConf
 def quick_config(config: DesignConfig, maneuvers: tuple[str, ...] | None = None) -> DesignConfig:
     """A smoke-test version of ``config``: the same chain with tiny budgets.
 
-    Two 8 s flights (``maneuvers``, default the first two of the maneuver file),
+    A coarse washout-tuning grid, two 8 s flights (``maneuvers``, default the first
+    two of the maneuver file),
     two optimiser generations, 3 s verification runs, a two-frequency bench OMCT,
     one runaway on one leg (guarded, serial) and one feedback iteration.
     """
@@ -378,6 +384,7 @@ def quick_config(config: DesignConfig, maneuvers: tuple[str, ...] | None = None)
     replace = dataclasses.replace
     return replace(
         config,
+        washout=replace(config.washout, grid_points=3),
         flights=replace(config.flights, maneuvers=tuple(maneuvers), duration_s=8.0),
         hexapod=replace(config.hexapod, max_iterations=2, population=3, designs=1),
         bench=replace(config.bench, verify_duration_s=3.0, omct_frequencies_rad_s=(1.0, 6.31)),

@@ -124,8 +124,10 @@ def washout_envelope() -> dict[str, float]:
 def bench_verify() -> dict[str, float]:
     """``cuebench verify`` on a Wright Flyer flight: real-time factor and overhead (issue 6).
 
-    The bare loop replays the bench's own leg commands, one ``mj_step`` call per
-    physics step, on the same model: the physics cost alone.
+    The bare loops replay the bench's own leg commands on the same model: the
+    native one with one ``mj_step(model, data, nstep)`` per control period (the
+    physics cost alone; the overhead is measured against it), the Python one
+    with one ``mj_step`` call per physics step.
     """
     import tempfile
     from pathlib import Path
@@ -155,18 +157,26 @@ def bench_verify() -> dict[str, float]:
     nstep = round(result.summary["control_period_s"] / physics.timestep_s)
     model, data = physics.model, physics.data
 
-    def bare() -> None:
+    def bare_native() -> None:
+        physics.reset(trajectory.pose[0])
+        for command in commands:
+            data.ctrl[:] = command
+            mujoco.mj_step(model, data, nstep)
+
+    def bare_python() -> None:
         physics.reset(trajectory.pose[0])
         for command in commands:
             data.ctrl[:] = command
             for _ in range(nstep):
                 mujoco.mj_step(model, data)
 
-    bare_s = timed(bare, repeat=3)
+    bare_s = timed(bare_native, repeat=3)
+    python_s = timed(bare_python, repeat=2)
     return {
         "bench_timestep_s": physics.timestep_s,
         "bench_simulated_s": simulated_s,
         "bench_bare_mj_step_real_time_factor": simulated_s / bare_s,
+        "bench_bare_python_mj_step_loop_real_time_factor": simulated_s / python_s,
         "bench_verify_real_time_factor": simulated_s / verify_s,
         "bench_verify_overhead_ratio": verify_s / bare_s - 1.0,
         "bench_verify_with_rrd_real_time_factor": simulated_s / rrd_s,
@@ -175,7 +185,61 @@ def bench_verify() -> dict[str, float]:
         "bench_specific_force_correlation": float(result.summary["specific_force"][
             "correlation"]),
         "bench_physics_steps_per_s": simulated_s / physics.timestep_s / bare_s,
-        "bench_python_steps_bare": float(np.size(commands, 0) * nstep),
+        "bench_physics_steps": float(np.size(commands, 0) * nstep),
+    }
+
+
+@benchmark
+def integrated_design() -> dict[str, float]:
+    """``cuebench design --quick`` (issue 8): cold, then fully cached; per-stage wall times."""
+    import tempfile
+
+    from bench.design import run_design
+    from bench.design_config import load_design_config, quick_config
+
+    config = quick_config(load_design_config())
+    with tempfile.TemporaryDirectory() as out:
+        results = {}
+        cold_s = timed(lambda: results.update(run_design(config, out, progress=False)))
+        cached_s = timed(lambda: run_design(config, out, progress=False))
+    figures = {"design_quick_cold_s": cold_s, "design_quick_cached_s": cached_s}
+    for stage in results["stages"]:
+        figures[f"design_quick_{stage['name']}_s"] = stage["seconds"] or 0.0
+    return figures
+
+
+@benchmark
+def washout() -> dict[str, float]:
+    """Classical washout throughput, batch and streaming; ``washout tune`` time (issue 3)."""
+    import numpy as np
+
+    from pilot import load_aircraft
+    from washout.classical_washout import ClassicalWashout
+    from washout.washout_parameters import load_washout_parameters
+    from washout.washout_tuning import tune_washout
+
+    params = load_washout_parameters()
+    n = 1_000_000
+    t = np.arange(n) * 0.01
+    f = np.column_stack([np.sin(0.5 * t), 0.5 * np.sin(0.3 * t), -9.80665 + np.cos(0.7 * t)])
+    w = 0.1 * np.column_stack([np.sin(1.3 * t), np.sin(0.7 * t), np.sin(0.2 * t)])
+    filt = ClassicalWashout(params, 0.01)
+    filt.run(f[:10], w[:10])  # compile / load the cached kernel
+    batch_s = timed(lambda: (filt.reset(), filt.run(f, w)), repeat=3)
+    m = 100_000
+
+    def stream() -> None:
+        filt.reset()
+        for k in range(m):
+            filt.step(f[k], w[k])
+
+    stream_s = timed(stream, repeat=3)
+    aircraft = load_aircraft()
+    tune_s = timed(lambda: tune_washout(aircraft, "pitch", "disturbance"))
+    return {
+        "washout_batch_samples_per_s": n / batch_s,
+        "washout_streaming_samples_per_s": m / stream_s,
+        "washout_tune_pitch_disturbance_s": tune_s,
     }
 
 
