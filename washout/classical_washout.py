@@ -248,21 +248,21 @@ class ClassicalWashout:
             + [pitch.tilt_rate_limit_rad_s * self.dt_s, np.sin(pitch.tilt_limit_rad), self.dt_s,
                GRAVITY_M_S2, roll.tilt_rate_limit_rad_s * self.dt_s, np.sin(roll.tilt_limit_rad)]
         )
-        self._f1, self._w1 = np.zeros((1, 3)), np.zeros((1, 3))
-        self._out1 = np.zeros((3, 1, 6))
-        self.reset()
+        self._x = np.zeros((_N_CHANNELS, _N_STATES))
+        self._m = np.zeros(8)
+        co = self._coefficients
+        self._fixed = (co["A"], co["B"], co["C"], co["D"], self._scalars, self._x, self._m)
+        # One-sample buffers and the kernel's arguments, built once for :meth:`step`.
+        self._f1, self._w1, self._out1 = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((3, 1, 6))
+        self._step_args = (self._f1, self._w1, *self._fixed, *self._out1)
 
     def reset(self) -> None:
         """Return every state to rest (platform at neutral, filters empty)."""
-        self._x = np.zeros((_N_CHANNELS, _N_STATES))
-        self._m = np.zeros(8)
+        self._x.fill(0.0)
+        self._m.fill(0.0)
 
-    def _call(self, f, w, pose, vel, acc) -> None:
-        co = self._coefficients
-        status = _washout_kernel(f, w, co["A"], co["B"], co["C"], co["D"], self._scalars,
-                                 self._x, self._m, pose, vel, acc)
-        if status < 0:
-            return
+    def _check(self, status: int, f: np.ndarray) -> None:
+        """Raise for a kernel status >= 0 (bad input or overflow), after a reset."""
         n = f.shape[0]
         self.reset()
         if status >= n:
@@ -295,7 +295,9 @@ class ClassicalWashout:
             )
         n = f.shape[0]
         pose, vel, acc = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
-        self._call(f, w, pose, vel, acc)
+        status = _washout_kernel(f, w, *self._fixed, pose, vel, acc)
+        if status >= 0:
+            self._check(status, f)
         return SimulatorTrajectory(t0_s + self.dt_s * np.arange(n), pose, vel, acc)
 
     def step(self, specific_force, angular_rate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -303,15 +305,20 @@ class ClassicalWashout:
 
         Identical, sample by sample, to :meth:`run`.
         """
-        f = np.asarray(specific_force, dtype=np.float64)
-        w = np.asarray(angular_rate, dtype=np.float64)
-        if f.shape != (3,):
-            raise WashoutInputError(f"specific_force must have shape (3,) (got {f.shape})")
-        if w.shape != (3,):
-            raise WashoutInputError(f"angular_rate must have shape (3,) (got {w.shape})")
-        self._f1[0], self._w1[0] = f, w
+        if np.shape(specific_force) != (3,):
+            raise WashoutInputError(
+                f"specific_force must have shape (3,) (got {np.shape(specific_force)})")
+        if np.shape(angular_rate) != (3,):
+            raise WashoutInputError(
+                f"angular_rate must have shape (3,) (got {np.shape(angular_rate)})")
+        try:
+            self._f1[0], self._w1[0] = specific_force, angular_rate
+        except (TypeError, ValueError):
+            raise WashoutInputError("specific_force and angular_rate must be numeric") from None
+        status = _washout_kernel(*self._step_args)
+        if status >= 0:
+            self._check(status, self._f1)
         out = self._out1
-        self._call(self._f1, self._w1, out[0], out[1], out[2])
         return out[0, 0].copy(), out[1, 0].copy(), out[2, 0].copy()
 
 
