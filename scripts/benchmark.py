@@ -209,7 +209,7 @@ def integrated_design() -> dict[str, float]:
 
 
 @benchmark
-def washout() -> dict[str, float]:
+def washout_classical() -> dict[str, float]:
     """Classical washout throughput, batch and streaming; ``washout tune`` time (issue 3)."""
     import numpy as np
 
