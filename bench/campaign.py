@@ -24,9 +24,10 @@ Dask cluster with ``scheduler``); a scenario that fails is reported and the othe
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import threading
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,7 +37,13 @@ import numpy as np
 from scipy import signal
 
 from bench.bench_log import BenchLog, BenchRecorder
-from bench.faults import FAULT_TYPES, LEG_COUNT, Fault, faulted_velocity_commands
+from bench.faults import (
+    FAULT_TYPES,
+    LEG_COUNT,
+    Fault,
+    FaultError,
+    faulted_velocity_commands,
+)
 from bench.parallel import run_parallel
 from bench.physics import BenchPhysics
 from bench.safety import SafetyMonitor, SafetyParameters, SafetyResponse, Trip
@@ -49,6 +56,7 @@ from models.kinematics import (
     inverse_kinematics,
     leg_velocities,
     platform_rotation,
+    static_leg_forces,
 )
 from models.mujoco_frame import rotation_to_mujoco
 from pilot.validation import InputError, require_positive, require_range
@@ -65,6 +73,8 @@ __all__ = [
     "ScenarioResult",
     "TrajectoryPhase",
     "head_acceleration",
+    "park_pose",
+    "park_pose_lengths",
     "run_campaign",
     "run_scenario",
     "scenario_matrix",
@@ -102,7 +112,7 @@ class ScenarioLimits:
         The fault must be detected within this time of its onset [s].
     uncommanded_motion_m : float
         Largest departure of a leg from what it is commanded [m]: the washout's length
-        before a trip, the park profile after it (the bypassed leg is then free). An
+        before a trip, the park profile after it. An
         uncommanded motion is what hurts a pilot first (Moog: the ENVELOPE fault).
     cushion_load_factor : float
         Cushion design load as a multiple of the actuator force rating. 2: the cushion
@@ -123,11 +133,11 @@ class ScenarioLimits:
         feels, not on the millisecond ringing of a stiff structure.
     cushion_travel_m : float
         Travel of the end-stop cushion beyond the end of the stroke [m]; a leg further
-        out than that has bottomed the cushion on the mechanical stop. 10 mm, a short
-        end-of-stroke cushion (the bench models it as MuJoCo's soft joint limit, which a
-        bypassed leg resting on it with ≈ 4 kN compresses by ≈ 7 mm).
+        out than that has bottomed the cushion on the mechanical stop. 10 mm: the bench
+        models the cushion as MuJoCo's soft joint limit, which compresses by about 10 mm
+        at the 8 kN design load (2 × 4 kN), so the travel and the design load agree.
     park_tolerance_m : float
-        At the end of the run every powered leg is within this of its park length [m].
+        At the end of the run every leg is within this of its park length [m].
     park_speed_m_s : float
         At the end of the run every leg moves slower than this [m/s].
     """
@@ -196,10 +206,23 @@ class CampaignSettings:
 
 @dataclass(frozen=True)
 class TrajectoryPhase:
-    """A moment of a trajectory at which faults set in: ``name`` and trajectory time [s]."""
+    """A moment at which faults set in: its ``name``, the trajectory time [s], and which
+    trajectory (a key of the campaign's trajectories; ``""`` for a single one)."""
 
     name: str
     time_s: float
+    trajectory: str = ""
+
+
+Trajectories = SimulatorTrajectory | Mapping[str, SimulatorTrajectory]
+
+
+def _as_mapping(trajectories: Trajectories) -> Mapping[str, SimulatorTrajectory]:
+    if isinstance(trajectories, SimulatorTrajectory):
+        return {"": trajectories}
+    if not trajectories:
+        raise CampaignError("no trajectories to run the campaign on")
+    return trajectories
 
 
 @dataclass(frozen=True)
@@ -248,6 +271,7 @@ class ScenarioResult:
     fault: Fault
     phase: str
     safety_enabled: bool
+    trajectory: str = ""
     manifest_s: float | None = None
     detected_s: float | None = None
     detection_latency_s: float | None = None
@@ -298,61 +322,138 @@ class ScenarioResult:
 
 def select_phases(
     geometry: HexapodGeometry,
-    trajectory: SimulatorTrajectory,
+    trajectories: Trajectories,
     leg: int,
     settings: CampaignSettings | None = None,
 ) -> tuple[TrajectoryPhase, TrajectoryPhase]:
-    """The two most demanding moments of a trajectory for a fault on ``leg`` to set in.
+    """The two most demanding moments of the trajectories for a fault on ``leg``.
 
     ``fast``: where the leg moves fastest (a runaway, a lock or a collapse departs most
     from the command). ``far``: where the leg is furthest from its neutral length, at the
     end of a stroke (closest to a stop, about to reverse). Only moments with ``lead_s``
-    before and the rest of the run after them inside the trajectory count; ``far`` is
+    before and the rest of the run after them inside their trajectory count; ``far`` is
     taken at least one run length away from ``fast`` when the trajectory allows.
     """
     settings = settings or CampaignSettings()
-    t = trajectory.t_s
-    valid = (t >= t[0] + settings.lead_s) & (
+    candidates: dict[str, list[tuple[float, str, float]]] = {"fast": [], "far": []}
+    for name, trajectory in _as_mapping(trajectories).items():
+        t = trajectory.t_s
+        lengths = inverse_kinematics(geometry, trajectory.pose)
+        valid = _flyable(t, lengths, geometry, settings)
+        if not np.any(valid):
+            continue
+        speed = np.abs(leg_velocities(geometry, trajectory.pose, trajectory.velocity)[:, leg])
+        excursion = np.abs(lengths[:, leg] - geometry.neutral_leg_lengths_m[leg])
+        fast = int(np.argmax(np.where(valid, speed, -np.inf)))
+        apart = valid & (np.abs(t - t[fast]) >= settings.duration_s)
+        far = int(np.argmax(np.where(apart if np.any(apart) else valid, excursion, -np.inf)))
+        candidates["fast"].append((float(speed[fast]), name, float(t[fast])))
+        candidates["far"].append((float(excursion[far]), name, float(t[far])))
+    if not candidates["fast"]:
+        raise CampaignError(
+            f"no trajectory has a stretch of one fault run ({settings.duration_s:g} s) "
+            "that the base can follow inside its stroke and safety margins"
+        )
+    best = {phase: max(found, key=lambda item: item[0]) for phase, found in candidates.items()}
+    return tuple(  # type: ignore[return-value]
+        TrajectoryPhase(phase, best[phase][2], best[phase][1]) for phase in ("fast", "far")
+    )
+
+
+def _flyable(t: np.ndarray, lengths: np.ndarray, geometry: HexapodGeometry,
+             settings: CampaignSettings) -> np.ndarray:
+    """Onset times whose whole run (``lead_s`` before, the rest after) lies inside the
+    trajectory, with every commanded leg inside the stroke less the safety margin and
+    the tracking threshold: a healthy base follows that stretch without a trip."""
+    margin = settings.safety.leg_length_margin_m + settings.safety.tracking_error_limit_m
+    inside = np.all((lengths >= geometry.leg_min_length_m + margin)
+                    & (lengths <= geometry.leg_max_length_m - margin), axis=1)
+    bad = np.concatenate([[0], np.cumsum(~inside)])
+    first = np.searchsorted(t, t - settings.lead_s, side="left")
+    last = np.searchsorted(t, t + settings.duration_s - settings.lead_s, side="right")
+    within = (t >= t[0] + settings.lead_s) & (
         t <= t[-1] - (settings.duration_s - settings.lead_s)
     )
-    if not np.any(valid):
-        raise CampaignError(
-            f"the trajectory ({t[-1] - t[0]:.3g} s) is shorter than one fault run "
-            f"({settings.duration_s:g} s)"
-        )
-    speed = np.abs(leg_velocities(geometry, trajectory.pose, trajectory.velocity)[:, leg])
-    excursion = np.abs(inverse_kinematics(geometry, trajectory.pose)[:, leg]
-                       - geometry.neutral_leg_lengths_m[leg])
-    fast = int(np.argmax(np.where(valid, speed, -np.inf)))
-    apart = valid & (np.abs(t - t[fast]) >= settings.duration_s)
-    far = int(np.argmax(np.where(apart if np.any(apart) else valid, excursion, -np.inf)))
-    return TrajectoryPhase("fast", float(t[fast])), TrajectoryPhase("far", float(t[far]))
+    return within & (bad[last] - bad[first] == 0)
 
 
 def scenario_matrix(
     geometry: HexapodGeometry,
-    trajectory: SimulatorTrajectory,
+    trajectories: Trajectories,
     types: Sequence[str] = FAULT_TYPES,
     legs: Sequence[int] = tuple(range(LEG_COUNT)),
     settings: CampaignSettings | None = None,
     safety: Sequence[bool] = (True, False),
+    faults: Sequence[Fault] | None = None,
 ) -> list[FaultScenario]:
-    """Every fault type × every leg × two phases (:func:`select_phases`), with and
-    without the safety system.
+    """Every fault × two phases (:func:`select_phases`), with and without the safety system.
 
-    The direction of a runaway or a creep is extending in the ``fast`` phase and
-    retracting in the ``far`` one, so both directions are covered on every leg.
+    By default the faults are every type × every leg, set in ``lead_s`` into the run,
+    extending in the ``fast`` phase and retracting in the ``far`` one so both directions
+    are covered on every leg. ``faults`` runs declared faults instead (their own onset,
+    direction and parameters) at both phases of their leg.
     """
     settings = settings or CampaignSettings()
-    phases = {leg: select_phases(geometry, trajectory, leg, settings) for leg in legs}
+    declared = faults is not None
+    if faults is None:
+        faults = [Fault(type_, leg, settings.lead_s) for type_ in types for leg in legs]
+    for fault in faults:
+        fault.check_within(settings.duration_s)
+    phases = {leg: select_phases(geometry, trajectories, leg, settings)
+              for leg in dict.fromkeys(f.leg for f in faults)}
     scenarios = []
     for enabled in safety:
         for index in range(2):
-            for type_ in types:
-                for leg in legs:
-                    fault = Fault(type_, leg, settings.lead_s, 1 if index == 0 else -1)
-                    scenarios.append(FaultScenario(fault, phases[leg][index], enabled))
+            for fault in faults:
+                if not declared:
+                    fault = dataclasses.replace(fault, direction=1 if index == 0 else -1)
+                scenarios.append(FaultScenario(fault, phases[fault.leg][index], enabled))
+    names = [s.name for s in scenarios]
+    if len(set(names)) != len(names):
+        duplicate = next(name for name in names if names.count(name) > 1)
+        raise FaultError(f"two faults give the same scenario {duplicate!r} "
+                         "(same type, leg and direction)")
     return scenarios
+
+
+# ---------------------------------------------------------------------------------------
+# The park position
+
+
+@functools.lru_cache(maxsize=8)
+def park_pose(geometry: HexapodGeometry, params: SafetyParameters) -> tuple[float, ...]:
+    """The park (settled) pose: the platform level, as low as the base allows it to sit.
+
+    Lowest heave z (down, from neutral) with every leg at least ``park_margin_m`` above
+    its minimum length and every static leg force within ``park_force_fraction`` of the
+    rating (:func:`models.static_leg_forces`); both are monotonic in z for a base whose
+    legs lean inwards, so the two bounds are found by bisection. The neutral pose if even
+    it breaks the force bound.
+    """
+    shortest = geometry.leg_min_length_m + params.park_margin_m
+    force_limit = params.park_force_fraction * geometry.actuator_force_rating_n
+
+    def pose(z: float) -> np.ndarray:
+        return np.array([[0.0, 0.0, z, 0.0, 0.0, 0.0]])
+
+    def acceptable(z: float) -> bool:
+        return bool(np.min(inverse_kinematics(geometry, pose(z))) >= shortest
+                    and np.max(np.abs(static_leg_forces(geometry, pose(z)))) <= force_limit)
+
+    if not acceptable(0.0):
+        return tuple(pose(0.0)[0].tolist())
+    low, high = 0.0, 0.95 * geometry.neutral_height_m
+    if acceptable(high):
+        return tuple(pose(high)[0].tolist())
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if acceptable(middle) else (low, middle)
+    return tuple(pose(low)[0].tolist())
+
+
+def park_pose_lengths(geometry: HexapodGeometry, params: SafetyParameters) -> np.ndarray:
+    """Leg lengths (6,) of :func:`park_pose` [m]."""
+    return inverse_kinematics(geometry, np.array([park_pose(geometry, params)]))[0]
 
 
 # ---------------------------------------------------------------------------------------
@@ -360,15 +461,20 @@ def scenario_matrix(
 
 
 class _FaultHook(Hook):
-    """Injects the fault after the controller has set the commands (see bench.faults)."""
+    """Injects the fault after the controller has set the commands (see bench.faults).
 
-    def __init__(self, fault: Fault) -> None:
+    Once the safety system has isolated the faulted leg (``isolated`` holds it), the
+    faulty valve or supply is cut off from the cylinder and the fault no longer acts.
+    """
+
+    def __init__(self, fault: Fault, isolated: set[int]) -> None:
         self.fault = fault
+        self.isolated = isolated
         self.onset_logged = False
 
     def before_step(self, physics: BenchPhysics) -> None:
         fault = self.fault
-        if not fault.is_active(physics.time_s + 1e-9):
+        if not fault.is_active(physics.time_s + 1e-9) or fault.leg in self.isolated:
             return
         if not self.onset_logged:
             self.onset_logged = True
@@ -386,15 +492,18 @@ class _SafetyHook(Hook):
     """Runs the monitors after each period; once tripped, isolates the leg and parks."""
 
     def __init__(self, params: SafetyParameters, physics: BenchPhysics,
-                 driver: TrajectoryDriver, period_s: float) -> None:
+                 driver: TrajectoryDriver, period_s: float, isolated: set[int]) -> None:
         low, high = physics.stroke_limits_m()
         self.monitor = SafetyMonitor(params, low, high, physics.velocity_rating_m_s, period_s)
-        self.response = SafetyResponse(params, low)
+        self.response = SafetyResponse(params, park_pose_lengths(physics.geometry, params))
         self.params = params
         self.commanded = driver.period_end_lengths_m
+        self.rates = driver.period_end_rates_m_s
         self.period = period_s
         self.periods = 0
+        self.isolated = isolated
         self._platform = physics.model.body(names.PLATFORM_BODY).id
+        self._act = np.array([physics.model.actuator(n).actadr[0] for n in names.LEG_ACTUATORS])
 
     @property
     def trip(self) -> Trip | None:
@@ -415,10 +524,8 @@ class _SafetyHook(Hook):
         rotation = rotation_to_mujoco(physics.data.xmat[self._platform].reshape(3, 3))
         acceleration = rotation @ physics.pilot_head_specific_force() + _GRAVITY
         k = min(self.periods, len(self.commanded)) - 1
-        commanded = self.commanded[k]
-        rate = (commanded - self.commanded[k - 1]) / self.period if k > 0 else 0.0 * commanded
         trip = self.monitor.update(
-            physics.time_s, commanded, rate, physics.leg_lengths_m(),
+            physics.time_s, self.commanded[k], self.rates[k], physics.leg_lengths_m(),
             physics.leg_velocities_m_s(), float(np.linalg.norm(acceleration)),
         )
         if trip is None:
@@ -426,14 +533,20 @@ class _SafetyHook(Hook):
         leg = "" if trip.leg is None else f" on leg {trip.leg}"
         physics.record_event("detection", f"{trip.monitor} monitor tripped{leg} "
                                           f"(value {trip.value:.4g})")
-        self.response.engage(trip, physics.actuator_setpoints_m(),
-                             physics.velocity_commands_m_s())
+        setpoints, velocities = physics.actuator_setpoints_m(), physics.velocity_commands_m_s()
         if trip.leg is not None:
-            physics.set_actuator_force_scale(trip.leg, 0.0)
-            physics.set_leg_damping(trip.leg, self.params.bypass_damping_n_s_m)
-            physics.record_event("response", f"leg {trip.leg} bypassed; parking the others")
+            # The blocking valves trap the oil: the leg is held where it is, at the full
+            # stiffness and force of a locked cylinder, whatever its valve or supply does.
+            self.isolated.add(trip.leg)
+            setpoints[trip.leg] = physics.leg_lengths_m()[trip.leg]
+            velocities[trip.leg] = 0.0
+            physics.data.act[self._act[trip.leg]] = setpoints[trip.leg]
+            physics.set_actuator_force_scale(trip.leg, 1.0)
+            physics.record_event("response", f"leg {trip.leg} isolated and locked; "
+                                             "parking all legs")
         else:
             physics.record_event("response", "parking all legs")
+        self.response.engage(trip, setpoints, velocities)
 
 
 class BenchDivergedError(RuntimeError):
@@ -522,17 +635,39 @@ class _ScenarioTask:
     t_s: np.ndarray
     poses: np.ndarray
     rrd_path: str | None
+    duration_s: float
+    manifest_s: float | None
+
+
+def _segment(trajectory: SimulatorTrajectory, start_s: float, times_s: np.ndarray,
+             lead_s: float) -> np.ndarray:
+    """Poses at ``times_s``, blended from rest at the first pose into the trajectory over
+    the first half of the lead with a smoothstep (zero rate at both ends): the bench
+    starts at rest."""
+    poses = interpolate_poses(trajectory.t_s, trajectory.pose, times_s)
+    blend = np.clip((times_s - start_s) / (0.5 * lead_s), 0.0, 1.0)[:, None]
+    return poses[0] + (3.0 * blend**2 - 2.0 * blend**3) * (poses - poses[0])
 
 
 def _task(
     scenario: FaultScenario,
     geometry: HexapodGeometry,
-    trajectory: SimulatorTrajectory,
+    trajectories: Trajectories,
     settings: CampaignSettings,
     rrd_dir: str | Path | None,
 ) -> _ScenarioTask:
-    """Cut the scenario's segment out of the trajectory (run time 0 = its start)."""
-    scenario.fault.check_within(settings.duration_s)
+    """Cut the scenario's segment out of its trajectory (run time 0 = its start).
+
+    The run lasts ``duration_s`` after the fault becomes visible (:func:`_manifest_time`;
+    a valve-0 may lie hidden until its command moves on), at most twice ``duration_s``.
+    """
+    fault = scenario.fault.check_within(settings.duration_s)
+    mapping = _as_mapping(trajectories)
+    key = scenario.phase.trajectory
+    if key not in mapping:
+        raise CampaignError(f"{scenario.name}: no trajectory {key!r} "
+                            f"(have: {', '.join(map(repr, mapping))})")
+    trajectory = mapping[key]
     t = trajectory.t_s
     start, end = scenario.start_s, scenario.start_s + settings.duration_s
     if start < t[0] - 1e-9 or end > t[-1] + 1e-9:
@@ -540,15 +675,21 @@ def _task(
             f"{scenario.name}: run [{start:g}, {end:g}] s lies outside the trajectory "
             f"[{t[0]:g}, {t[-1]:g}] s"
         )
-    inner = t[(t > start) & (t < end)]
-    times = np.concatenate([[start], inner, [end]])
-    poses = interpolate_poses(t, trajectory.pose, times)
-    # The bench starts at rest: blend from rest at the first pose into the trajectory
-    # over the first half of the lead, with a smoothstep (zero rate at both ends).
-    blend = np.clip((times - start) / (0.5 * settings.lead_s), 0.0, 1.0)[:, None]
-    poses = poses[0] + (3.0 * blend**2 - 2.0 * blend**3) * (poses - poses[0])
+    period = settings.control_period_s
+    longest = min(2.0 * settings.duration_s, t[-1] - start)
+    instants = start + period * np.arange(1, math.floor(longest / period + 1e-9) + 1)
+    lengths = inverse_kinematics(geometry, _segment(trajectory, start, instants,
+                                                    settings.lead_s))
+    manifest = _manifest_time(fault, lengths, settings)
+    duration = settings.duration_s
+    if manifest is not None:
+        duration = min(duration + manifest - fault.time_s, longest)
+    end = start + duration
+    times = np.concatenate([[start], t[(t > start) & (t < end)], [end]])
     rrd = None if rrd_dir is None else str(Path(rrd_dir) / f"{scenario.name}.rrd")
-    return _ScenarioTask(scenario, geometry, settings, times, poses, rrd)
+    return _ScenarioTask(scenario, geometry, settings, times,
+                         _segment(trajectory, start, times, settings.lead_s), rrd,
+                         duration, manifest)
 
 
 def _judge(
@@ -563,7 +704,7 @@ def _judge(
     rating = physics.force_rating_n
     low, high = physics.stroke_limits_m()
     trip = None if safety is None else safety.trip
-    manifest = _manifest_time(task.scenario.fault, driver, settings)
+    manifest = task.manifest_s
     latency = None if trip is None or manifest is None else max(trip.time_s - manifest, 0.0)
     head = _low_pass(head_acceleration(log), limits.head_acceleration_filter_hz,
                      settings.control_period_s)
@@ -605,19 +746,21 @@ def _judge(
     }
 
 
-def _manifest_time(fault: Fault, driver: TrajectoryDriver,
+def _manifest_time(fault: Fault, lengths_m: np.ndarray,
                    settings: CampaignSettings) -> float | None:
     """When the fault becomes visible to a motion monitor [s, run clock].
 
     A runaway or a loss of pressure moves the leg at once: its onset. A valve-0 locks
     the leg where it is asked to be; it shows, and matters, only once the command moves
     on, by the tracking threshold in length or in velocity. None if it never does.
+
+    ``lengths_m`` (M, 6) are the commanded leg lengths at the end of each control period.
     """
     if fault.type != "valve-0":
         return fault.time_s
     period = settings.control_period_s
-    lengths = driver.period_end_lengths_m[:, fault.leg]
-    onset = max(round(fault.time_s / period) - 1, 0)
+    lengths = lengths_m[:, fault.leg]
+    onset = min(max(round(fault.time_s / period) - 1, 0), len(lengths) - 1)
     rate = np.diff(lengths, prepend=lengths[0]) / period
     shown = (np.abs(lengths - lengths[onset]) > settings.safety.tracking_error_limit_m) | (
         np.abs(rate) > settings.safety.velocity_tracking_limit_m_s
@@ -630,7 +773,7 @@ def _manifest_time(fault: Fault, driver: TrajectoryDriver,
 def _commanded(log: BenchLog, safety: _SafetyHook | None, driver: TrajectoryDriver,
                timestep_s: float) -> np.ndarray:
     """What each leg was commanded at each log sample: the trajectory's lengths, then
-    after a trip the park profile (NaN for the bypassed leg, which is left free)."""
+    after a trip the park profile."""
     # Row k holds the readings after period k, whose commanded end is row k of the driver.
     count = log.time_s.size
     commanded = driver.period_end_lengths_m[:count].copy()
@@ -640,48 +783,39 @@ def _commanded(log: BenchLog, safety: _SafetyHook | None, driver: TrajectoryDriv
         after = np.flatnonzero(ends > trip.time_s + 1e-9)
         for k in after:
             commanded[k] = safety.response.setpoints_m(float(ends[k]))
-        if trip.leg is not None:
-            commanded[after, trip.leg] = np.nan
     return commanded
 
 
 def _parked(log: BenchLog, safety: _SafetyHook, physics: BenchPhysics,
             limits: ScenarioLimits) -> bool:
-    """At the end: park profile done, powered legs at park length, the isolated leg on or
-    above its lower cushion, every leg at rest."""
+    """At the end: the park profile done, every leg at its park length and at rest."""
     response = safety.response
     if response.trip is None or response.profile is None:
         return False
     if physics.time_s < response.trip.time_s + response.profile.duration_s:
         return False
-    low, _ = physics.stroke_limits_m()
-    park = response.park_length_m
     lengths, speeds = log.leg_lengths_m[-1], np.abs(log.leg_velocities_m_s[-1])
-    powered = np.ones(LEG_COUNT, dtype=bool)
-    if response.isolated_leg is not None:
-        powered[response.isolated_leg] = False
-        isolated = lengths[response.isolated_leg]
-        if not low - limits.cushion_travel_m <= isolated <= park + limits.park_tolerance_m:
-            return False
-    return bool(np.all(np.abs(lengths[powered] - park) <= limits.park_tolerance_m)
+    return bool(np.all(np.abs(lengths - response.park_lengths_m) <= limits.park_tolerance_m)
                 and np.all(speeds <= limits.park_speed_m_s))
 
 
 def _run_task(task: _ScenarioTask, extra_hooks: Sequence[Hook] = ()) -> ScenarioResult:
     scenario, settings = task.scenario, task.settings
     result = ScenarioResult(scenario.name, scenario.fault, scenario.phase.name,
-                            scenario.safety_enabled, rrd_path=task.rrd_path)
+                            scenario.safety_enabled, scenario.phase.trajectory,
+                            rrd_path=task.rrd_path)
     physics = _bench(task.geometry)
     period = settings.control_period_s
     driver = TrajectoryDriver(task.geometry, task.t_s, task.poses, period)
     physics.reset(driver.initial_pose)
-    run = Scenario(physics, [], settings.duration_s, period)
+    run = Scenario(physics, [], task.duration_s, period)
     loads = _MemberLoads(physics, run.control_count)
     recorder = BenchRecorder(physics, run.control_count, task.rrd_path)
-    safety = (_SafetyHook(settings.safety, physics, driver, period)
+    isolated: set[int] = set()
+    safety = (_SafetyHook(settings.safety, physics, driver, period, isolated)
               if scenario.safety_enabled else None)
-    run.hooks = [driver, *([safety] if safety else []), _FaultHook(scenario.fault), loads,
-                 *extra_hooks, recorder]
+    run.hooks = [driver, *([safety] if safety else []), _FaultHook(scenario.fault, isolated),
+                 loads, *extra_hooks, recorder]
     try:
         run.run()
     except Exception as err:  # the recorder has written what there was; report it
@@ -693,7 +827,7 @@ def _run_task(task: _ScenarioTask, extra_hooks: Sequence[Hook] = ()) -> Scenario
 def run_scenario(
     scenario: FaultScenario,
     geometry: HexapodGeometry,
-    trajectory: SimulatorTrajectory,
+    trajectories: Trajectories,
     settings: CampaignSettings | None = None,
     rrd_dir: str | Path | None = None,
     extra_hooks: Sequence[Hook] = (),
@@ -704,8 +838,9 @@ def run_scenario(
     ----------
     scenario : FaultScenario
     geometry : models.HexapodGeometry
-    trajectory : washout.SimulatorTrajectory
-        The whole trajectory; the run uses the segment from ``scenario.start_s``.
+    trajectories : washout.SimulatorTrajectory or mapping of name to it
+        The whole trajectories; the run uses the segment of ``scenario.phase.trajectory``
+        from ``scenario.start_s``.
     settings : CampaignSettings, optional
     rrd_dir : path, optional
         Write ``<scenario name>.rrd`` here (complete even when the run raises).
@@ -717,7 +852,7 @@ def run_scenario(
     ScenarioResult
         With ``error`` set, instead of raising, when the run failed mid-way.
     """
-    task = _task(scenario, geometry, trajectory, settings or CampaignSettings(), rrd_dir)
+    task = _task(scenario, geometry, trajectories, settings or CampaignSettings(), rrd_dir)
     return _run_task(task, extra_hooks)
 
 
@@ -727,7 +862,7 @@ def _run_or_report(task: _ScenarioTask | ScenarioResult) -> ScenarioResult:
 
 def run_campaign(
     geometry: HexapodGeometry,
-    trajectory: SimulatorTrajectory,
+    trajectories: Trajectories,
     scenarios: Sequence[FaultScenario],
     settings: CampaignSettings | None = None,
     *,
@@ -741,7 +876,8 @@ def run_campaign(
     Parameters
     ----------
     geometry : models.HexapodGeometry
-    trajectory : washout.SimulatorTrajectory
+    trajectories : washout.SimulatorTrajectory or mapping of name to it
+        The trajectories the scenarios' phases refer to.
     scenarios : sequence of FaultScenario
         For example :func:`scenario_matrix` of :func:`select_phases`.
     settings : CampaignSettings, optional
@@ -764,10 +900,11 @@ def run_campaign(
     tasks: list[_ScenarioTask | ScenarioResult] = []
     for scenario in scenarios:
         try:
-            tasks.append(_task(scenario, geometry, trajectory, settings, rrd_dir))
+            tasks.append(_task(scenario, geometry, trajectories, settings, rrd_dir))
         except InputError as err:  # e.g. a fault time outside the run: reported, not run
             tasks.append(ScenarioResult(scenario.name, scenario.fault, scenario.phase.name,
-                                        scenario.safety_enabled, error=str(err)))
+                                        scenario.safety_enabled, scenario.phase.trajectory,
+                                        error=str(err)))
     outcomes = run_parallel(_run_or_report, tasks, workers=workers, scheduler=scheduler,
                             progress=progress, label="faults")
     results = []
@@ -776,5 +913,6 @@ def run_campaign(
             results.append(outcome.value)
         else:
             results.append(ScenarioResult(scenario.name, scenario.fault, scenario.phase.name,
-                                          scenario.safety_enabled, error=outcome.error))
+                                          scenario.safety_enabled, scenario.phase.trajectory,
+                                          error=outcome.error))
     return results

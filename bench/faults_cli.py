@@ -1,11 +1,150 @@
-"""Command-line commands of this stage (see ``bench.cli``)."""
+"""``cuebench faults``: the fault campaign on the MuJoCo bench (see ``bench.cli``).
+
+``faults [--geometry G] [--flights DIR] [--types T,…] [--legs 0,1,…] [--faults FILE]
+[--safety on|off|both] [--json] [--rrd-dir DIR] [--scheduler ADDRESS] [--workers N]``
+
+Runs every fault type × every leg × two phases of the Wright Flyer trajectories (the
+flight files of ``cuebench flights generate`` through the washout), with the safety
+system and without it, in parallel on the local cores (or on a Dask cluster with
+``--scheduler``). Prints a table of scenario, time detected, peak loads, peak head
+acceleration and verdict (``--json``: the list under ``scenarios``); writes one ``.rrd``
+per scenario with ``--rrd-dir``. Exit status 0 when every scenario with the safety
+system passes and every one without it exceeds a limit, 1 otherwise, 2 on bad input.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
 
 __all__ = ["register"]
 
 
+def _resolve_geometry(value: str | None) -> Path:
+    from bench.verify_cli import resolve_geometry_path
+    from models.geometry import OPTIMISED_PATH
+
+    if value is None and OPTIMISED_PATH.exists():
+        return OPTIMISED_PATH
+    return resolve_geometry_path(value)
+
+
+def _trajectories(folder: Path) -> dict:
+    from bench.verify import trajectory_from_flight
+    from pilot.flight_file import read_flight_file
+    from pilot.validation import InputError
+
+    files = sorted(folder.glob("*.csv"))
+    if not files:
+        raise InputError(f"--flights {folder}: no flight files (*.csv); write them with "
+                         f"`cuebench flights generate -o {folder}`")
+    return {path.stem: trajectory_from_flight(read_flight_file(path)) for path in files}
+
+
+def _row(result) -> list[str]:
+    def number(value: float | None, scale: float = 1.0, digits: int = 0) -> str:
+        return "-" if value is None or value != value else f"{value * scale:.{digits}f}"
+
+    if result.error is not None:
+        verdict = f"ERROR {result.error}"
+    elif result.safety_enabled:
+        verdict = "PASS" if result.passed else "FAIL " + ",".join(
+            name for name, ok in result.checks if not ok)
+    else:
+        verdict = ("FLAGGED " + ",".join(result.exceeded)) if result.exceeded else "NOT FLAGGED"
+    return [
+        result.name,
+        number(result.detected_s, digits=3),
+        number(result.detection_latency_s, 1e3, 0),
+        number(result.peak_servo_force_n),
+        number(result.peak_cushion_force_n),
+        number(max(result.peak_base_reaction_n, result.peak_platform_reaction_n)),
+        number(result.peak_head_acceleration_m_s2, digits=2),
+        verdict,
+    ]
+
+
+def _table(results) -> str:
+    header = ["scenario", "detected [s]", "latency [ms]", "servo [N]", "cushion [N]",
+              "joint [N]", "head [m/s²]", "verdict"]
+    rows = [header] + [_row(r) for r in results]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(header) - 1)]
+    return "\n".join(
+        "  ".join(cell.ljust(width) for cell, width in zip(row[:-1], widths, strict=True))
+        + "  " + row[-1]
+        for row in rows
+    )
+
+
+def _faults(args: argparse.Namespace) -> int:
+    from bench.campaign import CampaignSettings, run_campaign, scenario_matrix
+    from bench.faults import FAULT_TYPES, load_faults, parse_fault_types, parse_legs
+    from models.geometry import load_geometry
+    from pilot.validation import InputError
+
+    if args.faults is not None and (args.types is not None or args.legs is not None):
+        raise InputError("--faults declares the faults; it cannot be combined with "
+                         "--types or --legs")
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be >= 1 (got {args.workers})")
+    types = FAULT_TYPES if args.types is None else parse_fault_types(args.types)
+    legs = tuple(range(6)) if args.legs is None else parse_legs(args.legs)
+    faults = None if args.faults is None else load_faults(args.faults)
+    settings = CampaignSettings()
+    geometry_path = _resolve_geometry(args.geometry)
+    geometry = load_geometry(geometry_path)
+    trajectories = _trajectories(args.flights)
+    safety = {"on": (True,), "off": (False,), "both": (True, False)}[args.safety]
+    scenarios = scenario_matrix(geometry, trajectories, types, legs, settings, safety, faults)
+    results = run_campaign(geometry, trajectories, scenarios, settings, rrd_dir=args.rrd_dir,
+                           scheduler=args.scheduler, workers=args.workers, progress=True)
+    guarded = [r for r in results if r.safety_enabled]
+    unguarded = [r for r in results if not r.safety_enabled]
+    summary = {
+        "scenarios_run": len(results),
+        "errors": sum(r.error is not None for r in results),
+        "guarded_passed": sum(r.passed for r in guarded),
+        "guarded_total": len(guarded),
+        "unguarded_flagged": sum(bool(r.exceeded) for r in unguarded),
+        "unguarded_total": len(unguarded),
+    }
+    ok = (summary["errors"] == 0 and summary["guarded_passed"] == len(guarded)
+          and summary["unguarded_flagged"] == len(unguarded))
+    if args.json:
+        print(json.dumps({
+            "geometry": str(geometry_path),
+            "flights": sorted(trajectories),
+            "summary": {**summary, "passed": ok},
+            "scenarios": [r.to_dict() for r in results],
+        }, indent=2))
+    else:
+        print(f"fault campaign on {geometry_path.name}: {len(results)} scenarios "
+              f"({len(trajectories)} flights)")
+        print(_table(results))
+        print(f"with the safety system: {summary['guarded_passed']}/{len(guarded)} pass; "
+              f"without it: {summary['unguarded_flagged']}/{len(unguarded)} exceed a limit; "
+              f"{summary['errors']} errors")
+    return 0 if ok else 1
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add this stage's commands to the ``cuebench`` parser."""
+    """Add ``faults`` to the ``cuebench`` parser."""
+    parser = subparsers.add_parser(
+        "faults", help="fault campaign: runaway, valve-0, loss of pressure, with the safety system",
+        description=__doc__.split("\n\n")[2])
+    parser.add_argument("--geometry",
+                        help="geometry file or shipped name (default: wright_flyer_optimised)")
+    parser.add_argument("--flights", type=Path, default=Path("out/flights"),
+                        help="folder of flight files (default: out/flights)")
+    parser.add_argument("--types", help="comma-separated fault types (default: all)")
+    parser.add_argument("--legs", help="comma-separated legs 0-5 (default: all)")
+    parser.add_argument("--faults", type=Path,
+                        help="JSON/TOML file of declared faults (instead of --types/--legs)")
+    parser.add_argument("--safety", choices=("on", "off", "both"), default="both",
+                        help="run with the safety system, without it, or both (default)")
+    parser.add_argument("--json", action="store_true", help="print JSON (list under scenarios)")
+    parser.add_argument("--rrd-dir", type=Path, help="write one .rrd per scenario here")
+    parser.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
+    parser.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    parser.set_defaults(handler=_faults)

@@ -19,16 +19,22 @@ fault is the time from its onset to the trip.
 
 Response (:class:`SafetyResponse`), latched at the trip:
 
-- the leg that tripped (largest exceedance) is isolated: its servo valve is bypassed,
-  the two chambers connected through an orifice, so it neither drives nor locks and
-  becomes a damper of ``bypass_damping_n_s_m``;
-- the other legs are driven, under power, from where they are to the park length
-  ``l_min + park_margin_m`` (the settled position) on a profile limited in velocity and
-  acceleration (:func:`park_profile`): first each leg's motion at the trip is stopped,
-  then all move together on one trapezoidal velocity profile, so the platform takes a
-  straight path in leg space;
-- the end-stop cushions on the slide limits are the last line: the isolated leg comes
-  to rest on its lower cushion.
+- the leg that tripped (largest exceedance) is isolated from its servo valve by the
+  actuator's safety manifold: its blocking valves close (pilot-operated check valves,
+  which also close by themselves when the supply pressure is lost), so the oil trapped
+  in the cylinder locks the leg where it is, whatever its valve does; the manifold's
+  pressure-compensated flow-control valve then lets it down at a metered speed. (A
+  bypassed, free leg was tried first: on a flat, low base the five remaining legs then
+  form a mechanism that gravity folds, and the park fails.)
+- all legs, the isolated one through its flow-control valve, are then brought from where
+  they are to their park lengths (the settled position: the platform level and as low as
+  the stroke, less ``park_margin_m``, and ``park_force_fraction`` of the force rating
+  allow; computed from the geometry by :func:`bench.campaign.park_pose`) on one profile
+  limited in velocity and acceleration (:func:`park_profile`): first each leg's
+  motion at the trip is stopped, then all move together on one trapezoidal velocity
+  profile, so the platform takes a straight path in leg space and ends level;
+- the end-stop cushions on the slide limits are the last line, for what the monitors
+  miss.
 """
 
 from __future__ import annotations
@@ -92,11 +98,11 @@ class SafetyParameters:
         Leg acceleration limit of the park profile [m/s²]: 1 m/s², about 0.1 g, well
         inside the base's 0.5–0.7 g.
     park_margin_m : float
-        Park length above the minimum leg length [m] (clear of the lower cushions).
-    bypass_damping_n_s_m : float
-        Damping of the isolated leg's bypass orifice [N·s/m]. With 5 kN·s/m a leg
-        carrying 1 kN of the platform's weight settles at 0.2 m/s, so it reaches its
-        lower cushion within the park, gently.
+        The park position keeps every leg this far above its minimum length [m] (clear
+        of the lower cushions).
+    park_force_fraction : float
+        The park position keeps every static leg force within this fraction of the
+        rating (a low, flat base cannot sit at the bottom of its stroke).
     """
 
     tracking_error_limit_m: float = 0.008
@@ -109,7 +115,7 @@ class SafetyParameters:
     park_velocity_m_s: float = 0.1
     park_acceleration_m_s2: float = 1.0
     park_margin_m: float = 0.01
-    bypass_damping_n_s_m: float = 5000.0
+    park_force_fraction: float = 0.5
 
     def __post_init__(self) -> None:
         require_range("tracking_error_limit_m", self.tracking_error_limit_m, 0.0, 0.1,
@@ -130,7 +136,8 @@ class SafetyParameters:
         require_range("park_acceleration_m_s2", self.park_acceleration_m_s2, 0.0, 50.0,
                       open_low=True, error=SafetyError)
         require_range("park_margin_m", self.park_margin_m, 0.0, 0.1, error=SafetyError)
-        require_positive("bypass_damping_n_s_m", self.bypass_damping_n_s_m, SafetyError)
+        require_range("park_force_fraction", self.park_force_fraction, 0.0, 1.0,
+                      open_low=True, error=SafetyError)
 
 
 @dataclass(frozen=True)
@@ -349,43 +356,38 @@ def park_profile(
 
 
 class SafetyResponse:
-    """The latched response: isolate the tripped leg, park the others.
+    """The latched response: isolate the tripped leg, park all legs.
 
     Parameters
     ----------
     params : SafetyParameters
         The response's limits.
-    leg_min_m : float
-        The minimum leg length [m]; the park length is ``leg_min_m + park_margin_m``.
+    park_lengths_m : array (6,)
+        The leg lengths of the park position [m].
     """
 
-    def __init__(self, params: SafetyParameters, leg_min_m: float) -> None:
+    def __init__(self, params: SafetyParameters, park_lengths_m: np.ndarray) -> None:
         self.params = params
-        self.park_length_m = leg_min_m + params.park_margin_m
+        self.park_lengths_m = np.array(park_lengths_m, dtype=np.float64)
         self.trip: Trip | None = None
         self.profile: ParkProfile | None = None
 
     @property
     def isolated_leg(self) -> int | None:
-        """The leg whose valve is bypassed (None before a trip or for a cab trip)."""
+        """The leg cut off from its valve (None before a trip, or for a cab trip)."""
         return None if self.trip is None else self.trip.leg
 
     def engage(self, trip: Trip, setpoints_m: np.ndarray, velocities_m_s: np.ndarray) -> None:
         """Latch the response at ``trip``, from the servos' set-points and commands.
 
-        The isolated leg takes no part in the plan (its servo is bypassed): it is planned
-        as already parked, so its runaway set-point does not slow the others down.
+        For the isolated leg, pass its measured length and zero velocity: the blocking
+        valves lock it where it is.
         """
         self.trip = trip
-        target = np.full(6, self.park_length_m)
-        start = np.array(setpoints_m, dtype=np.float64)
-        velocity = np.array(velocities_m_s, dtype=np.float64)
-        if trip.leg is not None:
-            start[trip.leg], velocity[trip.leg] = self.park_length_m, 0.0
         self.profile = park_profile(
-            start,
-            velocity,
-            target,
+            setpoints_m,
+            velocities_m_s,
+            self.park_lengths_m,
             self.params.park_velocity_m_s,
             self.params.park_acceleration_m_s2,
         )

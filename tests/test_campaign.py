@@ -70,7 +70,7 @@ def test_phases_against_the_legs_own_motion():
         excursion = np.abs(lengths - GEOMETRY.neutral_leg_lengths_m[leg])
         assert excursion[np.searchsorted(t, far.time_s)] >= 0.98 * excursion[
             valid & (np.abs(t - fast.time_s) >= 1.5)].max()
-    with pytest.raises(CampaignError, match="shorter than one fault run"):
+    with pytest.raises(CampaignError, match="no trajectory has a stretch"):
         select_phases(GEOMETRY, _sine_trajectory(1.0), 0, settings)
 
 

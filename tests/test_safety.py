@@ -105,7 +105,7 @@ def test_envelope_velocity_acceleration_and_nan_trip():
     [
         ("tracking_error_limit_m", 0.0, r"tracking_error_limit_m must be in \(0, 0.1\]"),
         ("park_velocity_m_s", -1.0, "park_velocity_m_s must be in"),
-        ("bypass_damping_n_s_m", 0.0, "bypass_damping_n_s_m must be > 0"),
+        ("park_acceleration_m_s2", 0.0, r"park_acceleration_m_s2 must be in \(0"),
         ("confirmation_time_s", float("inf"), "confirmation_time_s must be finite"),
     ],
 )
@@ -148,15 +148,13 @@ def test_park_profile_duration_against_a_hand_calculation():
     assert profile.duration_s == pytest.approx(2.1, rel=1e-12)
 
 
-def test_response_parks_at_the_margin_above_the_stop():
-    response = SafetyResponse(SafetyParameters(park_margin_m=0.01), L_MIN)
+def test_response_parks_at_the_given_lengths():
+    response = SafetyResponse(SafetyParameters(), np.full(6, L_MIN + 0.01))
     from bench.safety import Trip
 
     response.engage(Trip(2.0, "tracking", 4, 0.01), np.full(6, 1.1), np.zeros(6))
     assert response.isolated_leg == 4
-    start = response.setpoints_m(2.0)
-    np.testing.assert_allclose(np.delete(start, 4), 1.1)
-    assert start[4] == L_MIN + 0.01  # the bypassed leg is left out of the plan
+    np.testing.assert_allclose(response.setpoints_m(2.0), 1.1)
     # 0.09 m at 0.1 m/s with 1 m/s² ramps: 0.1 s + 0.8 s + 0.1 s.
     assert response.profile.duration_s == pytest.approx(1.0, rel=1e-12)
     np.testing.assert_allclose(response.setpoints_m(3.0), L_MIN + 0.01)
