@@ -42,6 +42,14 @@ where 0.35 rad and 0.148 rad are the Flyer's canard and warp ranges (JSBSim
 maps ±1 onto them; the rudder follows the warp, −0.25·command). The signs are
 those of JSBSim (see REFERENCE), the gains are recorded in each file's metadata.
 
+**What JSBSim's Flyer can fly.** Found while building the maneuver set (see
+the notes in ``maneuvers.toml``): it holds its 15 m/s trim speed at 0.9
+throttle with no excess power (no climbs); its single lumped propeller (the
+real two counter-rotated) couples yaw rate into pitch, ∂q̇/∂r ≈ −8 s⁻¹, so a
+right turn pitches the nose down; and trimmed at −0.21 rad of the canard's
+−0.35 rad nose-up stop, with canard stall before the stop, it has little
+nose-up authority beyond trim.
+
 **Departure.** A run that touches the ground (any gear or structure contact
 force, or CG height below ``min_height_m``), exceeds the attitude limits or
 leaves the airspeed band raises :class:`FlightGenerationError`; no file is
@@ -599,7 +607,8 @@ def fly_maneuver(
             _start_gust(fdm, maneuver.gust)
             gust_started = True
         fdm.run()
-    out[:, 9] = np.unwrap(out[:, 9])
+    # JSBSim's ψ is in [0, 2π): wrap to (−π, π] about the initial north, then unwrap.
+    out[:, 9] = np.unwrap(np.angle(np.exp(1j * out[:, 9])))
     pitch_range, roll_range = setup.pitch_surface_range_rad, setup.roll_surface_range_rad
     columns = dict(zip(names, out.T, strict=True))
     return FlightRecord(

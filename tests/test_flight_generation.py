@@ -40,6 +40,7 @@ def test_five_shipped_flights_stay_airborne(flight_dir):
         assert record.duration_s == pytest.approx(maneuver.duration_s, abs=1e-6)
         assert record.sample_rate_hz == pytest.approx(100.0, rel=1e-9)
         assert record.extra["h"].min() > SHIPPED.setup.min_height_m
+        assert abs(record.attitude[0, 2]) < 0.05  # heading starts north, unwrapped about 0
         assert record.metadata["aircraft"] == "wrightFlyer1903"
         assert record.metadata["maneuver"] == maneuver.name and record.metadata["seed"] == 0
 
