@@ -217,6 +217,12 @@ def _washout_kernel(f, w, a, b, c, d, p, x, m, pose, vel, acc):
     return -1
 
 
+
+@numba.njit(cache=True)
+def _washout_step(fw, a, b, c, d, p, x, m, out):
+    """One sample through :func:`_washout_kernel`: fw (1, 6) = (f, ω), out (3, 1, 6)."""
+    return _washout_kernel(fw[:, :3], fw[:, 3:], a, b, c, d, p, x, m, out[0], out[1], out[2])
+
 class ClassicalWashout:
     """The classical washout at a fixed sample time.
 
@@ -252,9 +258,7 @@ class ClassicalWashout:
         self._m = np.zeros(8)
         co = self._coefficients
         self._fixed = (co["A"], co["B"], co["C"], co["D"], self._scalars, self._x, self._m)
-        # One-sample buffers and the kernel's arguments, built once for :meth:`step`.
-        self._f1, self._w1, self._out1 = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((3, 1, 6))
-        self._step_args = (self._f1, self._w1, *self._fixed, *self._out1)
+        self._fw = np.zeros((1, 6))  # one-sample input buffer of :meth:`step`
 
     def reset(self) -> None:
         """Return every state to rest (platform at neutral, filters empty)."""
@@ -311,15 +315,16 @@ class ClassicalWashout:
         if np.shape(angular_rate) != (3,):
             raise WashoutInputError(
                 f"angular_rate must have shape (3,) (got {np.shape(angular_rate)})")
+        fw = self._fw
         try:
-            self._f1[0], self._w1[0] = specific_force, angular_rate
+            fw[0, :3], fw[0, 3:] = specific_force, angular_rate
         except (TypeError, ValueError):
             raise WashoutInputError("specific_force and angular_rate must be numeric") from None
-        status = _washout_kernel(*self._step_args)
+        out = np.empty((3, 1, 6))
+        status = _washout_step(fw, *self._fixed, out)
         if status >= 0:
-            self._check(status, self._f1)
-        out = self._out1
-        return out[0, 0].copy(), out[1, 0].copy(), out[2, 0].copy()
+            self._check(status, fw[:, :3])
+        return out[0, 0], out[1, 0], out[2, 0]
 
 
 def _as_input(name: str, values) -> np.ndarray:
