@@ -429,9 +429,8 @@ def _control_power(setup: FlightSetup, altitude_m: float, trim: _Trim) -> tuple[
     """∂q̇/∂(nose-up canard) and ∂ṗ/∂(right warp) at trim [rad/s² per rad of surface].
 
     Central differences of the first-step angular accelerations over ±0.02 of
-    the normalised commands. (JSBSim's ``FGLinearization`` input matrix gives
-    about 8 % more on the Flyer, whose UIUC pitch table is indexed by both the
-    command and the deflection, and costs 1.3 s per call.)
+    the normalised commands. (JSBSim's ``FGLinearization`` input matrix reads
+    8–10 % more and costs 1.3 s per call; the test suite cross-checks the two.)
     """
     step = 0.02
     start = (altitude_m, trim.airspeed_m_s, trim.alpha_rad)

@@ -84,11 +84,27 @@ def test_same_seed_same_flight_other_seed_other_turbulence(short_level):
 
 
 def test_control_mapping_matches_eq7_control_power(short_level):
-    # k = b0(Eq. 7) / JSBSim control power: 15.09 / k is JSBSim's pitch power,
-    # which is positive and of the same order (rad/s² per rad of canard).
+    # k = b0(Eq. 7) / JSBSim's control power. Independent check: the control
+    # power from JSBSim's own linearisation (FGLinearization input matrix) at
+    # the same trim, times k, gives back Eq. 7's b0 (15.09, 2.87) within 15 %
+    # (the linearisation reads 8–10 % more than the ±0.02 central differences).
+    import jsbsim
+
+    from pilot.flight_generation import _Jsbsim
+
     record = fly_maneuver(short_level, SHIPPED.setup)
-    k_pitch, k_roll = record.metadata["control_gain_pitch"], record.metadata["control_gain_roll"]
-    assert 1.0 < k_pitch < 5.0 and 0.2 < k_roll < 2.0
+    trim = record.metadata["trim"]
+    sim = _Jsbsim(SHIPPED.setup)
+    sim.start(
+        short_level.altitude_m, trim["airspeed_m_s"], trim["alpha_rad"], trim["pitch_command_norm"]
+    )
+    lin = jsbsim.FGLinearization(sim.fdm)
+    b = np.asarray(lin.input_matrix)
+    states, inputs = list(lin.x_names), list(lin.u_names)
+    pitch_power = -b[states.index("Q"), inputs.index("DeCmd")] / 0.35
+    roll_power = b[states.index("P"), inputs.index("DaCmd")] / 0.148
+    assert record.metadata["control_gain_pitch"] * pitch_power == pytest.approx(15.0941, rel=0.15)
+    assert record.metadata["control_gain_roll"] * roll_power == pytest.approx(2.8655, rel=0.15)
     assert record.metadata["pilot_task"] == "disturbance"
 
 
