@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from bench.cli import main
 from pilot.flight_file import FlightRecord, write_flight_file
@@ -15,12 +16,25 @@ def test_check_good_file(tmp_path, capsys):
     assert "ok: 50 samples" in capsys.readouterr().out
 
 
-def test_check_bad_file_is_one_line_exit_2(tmp_path, capsys):
+HEADER = "t,f_x,f_y,f_z,p,q,r,phi,theta,psi"
+
+
+@pytest.mark.parametrize(
+    ("lines", "message"),
+    [
+        (["t,f_x,f_y,f_z,p,q,r,phi,theta", "0,0,0,-9.81,0,0,0,0,0"], "line 1: missing column"),
+        ([], "line 1: empty file"),
+        ([HEADER, "0,0,0,-9.81,0,0,0,0,0,0", "0.01,0,0,-9.81,nan,0,0,0,0,0"], "line 3: p is not"),
+        ([HEADER, "0,0,0,-9.81,0,0,0,0,0,0", "0,0,0,-9.81,0,0,0,0,0,0"], "line 3: time"),
+        ([HEADER, "0,0,0,-9.81,0,0,0,0,0,0", "0.01,0,0,-9.81,0,0,0,30,0,0"], "line 3: phi = 30"),
+    ],
+)
+def test_check_bad_file_is_one_line_exit_2(tmp_path, capsys, lines, message):
     path = tmp_path / "bad.csv"
-    path.write_text("t,f_x,f_y,f_z,p,q,r,phi,theta\n0,0,0,-9.81,0,0,0,0,0\n")
+    path.write_text("".join(line + "\n" for line in lines))
     assert main(["flights", "check", str(path)]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "bad.csv: line 1: missing column(s) psi" in err
+    assert err.count("\n") == 0 and f"bad.csv: {message}" in err
 
 
 def test_generate_writes_checked_files(tmp_path, capsys):
