@@ -94,7 +94,6 @@ __all__ = [
 
 DEFAULT_MANEUVERS = Path(__file__).parent / "data" / "maneuvers.toml"
 _FT = 0.3048
-_G = 9.80665
 
 
 class FlightGenerationError(InputError):
