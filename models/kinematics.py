@@ -52,6 +52,8 @@ __all__ = [
     "twist_jacobian",
 ]
 
+#: Poses per block in :func:`inverse_kinematics` (keeps the temporaries in cache).
+_IK_BLOCK = 16384
 #: Standard gravity, along +z (down) in aviation axes [m/s²].
 GRAVITY_M_S2 = 9.80665
 
@@ -115,6 +117,14 @@ def _legs(geometry: HexapodGeometry, q: np.ndarray, rp: np.ndarray) -> np.ndarra
 def inverse_kinematics(geometry: HexapodGeometry, poses: object) -> np.ndarray:
     """Leg lengths (joint to joint) for poses of shape (N, 6), returned as (N, 6) [m]."""
     q = _poses(poses)
+    lengths = np.empty((q.shape[0], 6))
+    for start in range(0, q.shape[0], _IK_BLOCK):
+        block = slice(start, start + _IK_BLOCK)
+        lengths[block] = _block_lengths(geometry, q[block])
+    return lengths
+
+
+def _block_lengths(geometry: HexapodGeometry, q: np.ndarray) -> np.ndarray:
     rows = _rotation_rows(q[:, 3:4], q[:, 4:5], q[:, 5:6])
     p = geometry.platform_joints
     b = geometry.base_joints

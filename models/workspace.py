@@ -25,8 +25,11 @@ k is the largest scale for which the envelope hyperellipsoid
 the distance t*(s) to the first infeasible pose along the ray. The rays are a
 fixed set (the 12 axes, the 60 two-axis diagonals and a scrambled Sobol set),
 refined by local random search around the most limiting rays; t*(s) is found
-by marching in steps of ``k_max / 16`` and bisection. Rays that cannot beat
-the current minimum are abandoned early, so one evaluation takes a few ms.
+by marching and bisection (relative resolution 1e-4). Rays that are
+feasible at 1.1 × the current minimum and at half of that are abandoned after
+two poses, so one evaluation takes a few ms. This assumes that each ray
+leaves the workspace once (the workspace is star-shaped about the envelope
+centre at that resolution).
 k ≥ 1 means that the base contains the requirement; k is capped at ``k_max``.
 
 The per-pose kernel is compiled with numba (cached on disk).
@@ -82,8 +85,11 @@ MARGIN_NAMES: tuple[tuple[str, str], ...] = (
 )
 N_MARGINS = len(MARGIN_NAMES)
 _PAIRS = np.array(LEG_PAIRS, dtype=np.int64)
-MARCH_STEPS = 16
-BISECTION_STEPS = 16
+MARCH_STEPS = 8
+#: Rays whose boundary is within this factor of the current minimum are bisected and kept.
+NEAR = 1.1
+#: Relative resolution of the bisection on each ray.
+RESOLUTION = 1e-4
 
 
 @numba.njit(cache=True)
@@ -234,46 +240,76 @@ def _margins_batch(poses, base, platform, params, u0_base, u0_platform, pairs):
 
 
 @numba.njit(cache=True)
-def _ray_boundaries(centre, axes, directions, k_max, base, platform, params, u0_base,
-                    u0_platform, pairs, march_steps, bisection_steps):
-    """Bracket [lo, hi] of the first infeasible scale along each ray (inf where abandoned)."""
+def _infeasible_at(t, centre, span, pose, base, platform, params, u0_base, u0_platform, pairs,
+                   scratch, work):
+    for k in range(6):
+        pose[k] = centre[k] + t * span[k]
+    return _pose_margins(pose, base, platform, params, u0_base, u0_platform, pairs, scratch,
+                         work, False) < 0.0
+
+
+@numba.njit(cache=True)
+def _ray_boundaries(centre, axes, directions, k_max, bound, base, platform, params, u0_base,
+                    u0_platform, pairs, march_steps, resolution):
+    """Bracket [lo, hi] of the first infeasible scale along each ray (inf where abandoned).
+
+    ``best`` is the smallest infeasible scale found so far (initially
+    ``bound``, where ``bound < k_max`` is a known infeasible scale) and
+    ``reach = NEAR · best``. A ray feasible at ``reach`` and at ``reach / 2``
+    is not within the factor NEAR of the minimum and is abandoned after two
+    poses; the others are marched through the half of [0, reach] where they
+    leave the workspace and bisected to the relative ``resolution``, so every
+    near-limiting ray keeps its bracket for the refinement.
+    """
     m = directions.shape[0]
     lo = np.full(m, np.inf)
     hi = np.full(m, np.inf)
     scratch = np.empty(40)
     work = np.empty((6, 18))
     pose = np.empty(6)
-    best = k_max
-    step = k_max / march_steps
+    best = min(bound, k_max)
+    found = bound < k_max
     for r in range(m):
         span = axes * directions[r]
         low = 0.0
-        high = np.inf
+        high = k_max
+        if found:
+            high = min(NEAR * best, k_max)
+            if not _infeasible_at(high, centre, span, pose, base, platform, params, u0_base,
+                                  u0_platform, pairs, scratch, work):
+                if not _infeasible_at(0.5 * high, centre, span, pose, base, platform, params,
+                                      u0_base, u0_platform, pairs, scratch, work):
+                    continue
+                high = 0.5 * high
+            elif not _infeasible_at(0.5 * high, centre, span, pose, base, platform, params,
+                                    u0_base, u0_platform, pairs, scratch, work):
+                low = 0.5 * high
+            else:
+                high = 0.5 * high
+        # March from ``low`` to the first infeasible step, then bisect.
+        step = (high - low) / march_steps
+        top = np.inf
         for j in range(1, march_steps + 1):
-            t = j * step
-            if low >= best:
-                break
-            for k in range(6):
-                pose[k] = centre[k] + t * span[k]
-            if _pose_margins(pose, base, platform, params, u0_base, u0_platform, pairs, scratch,
-                             work, False) < 0.0:
-                high = t
+            t = low + j * step
+            if _infeasible_at(t, centre, span, pose, base, platform, params, u0_base,
+                              u0_platform, pairs, scratch, work):
+                top = t
                 break
             low = t
-        if high == np.inf or low >= best:
+        if top == np.inf:
             continue
-        for _ in range(bisection_steps):
+        high = top
+        while high - low > resolution * high:
             mid = 0.5 * (low + high)
-            for k in range(6):
-                pose[k] = centre[k] + mid * span[k]
-            if _pose_margins(pose, base, platform, params, u0_base, u0_platform, pairs, scratch,
-                             work, False) < 0.0:
+            if _infeasible_at(mid, centre, span, pose, base, platform, params, u0_base,
+                              u0_platform, pairs, scratch, work):
                 high = mid
             else:
                 low = mid
         lo[r] = low
         hi[r] = high
         best = min(best, high)
+        found = True
     return lo, hi
 
 
@@ -315,7 +351,7 @@ def limiting_bound(margins: np.ndarray) -> tuple[str, str, float]:
 
 
 @lru_cache(maxsize=8)
-def envelope_directions(count: int = 2048, seed: int = 0) -> np.ndarray:
+def envelope_directions(count: int = 1024, seed: int = 0) -> np.ndarray:
     """Unit directions in normalised pose space, (count, 6), read-only.
 
     The 12 axis directions and the 60 two-axis diagonals first, then
@@ -337,6 +373,17 @@ def envelope_directions(count: int = 2048, seed: int = 0) -> np.ndarray:
     directions = np.vstack([np.array(fixed), normal])[:count]
     directions.setflags(write=False)
     return directions
+
+
+def _distinct_rays(rays: np.ndarray, lo: np.ndarray, count: int, separation: float) -> np.ndarray:
+    """Indices of up to ``count`` most limiting rays, at least ``separation`` apart."""
+    chosen: list[int] = []
+    for index in np.argsort(lo):
+        if not np.isfinite(lo[index]) or len(chosen) == count:
+            break
+        if all(np.linalg.norm(rays[index] - rays[c]) >= separation for c in chosen):
+            chosen.append(int(index))
+    return np.array(chosen, dtype=int)
 
 
 @dataclass(frozen=True)
@@ -379,8 +426,8 @@ def workspace_objective(
     geometry: HexapodGeometry,
     envelope: MotionEnvelope,
     *,
-    directions: int = 2048,
-    refine_iterations: int = 3,
+    directions: int = 1024,
+    refine_iterations: int = 4,
     k_max: float = 4.0,
     seed: int = 0,
 ) -> ObjectiveResult:
@@ -391,7 +438,8 @@ def workspace_objective(
     directions : int
         Number of rays (see :func:`envelope_directions`).
     refine_iterations : int
-        Rounds of local random search around the 8 most limiting rays.
+        Rounds of local random search around the 8 most limiting rays that
+        are at least 0.15 apart (several basins of the minimum).
     k_max : float
         Largest scale searched; the result is capped there.
     seed : int
@@ -405,20 +453,21 @@ def workspace_objective(
         bound, leg, _ = limiting_bound(centre_margins)
         return ObjectiveResult(0.0, bound, leg, (0.0,) * 6, tuple(centre))
     rays = np.array(envelope_directions(directions, seed))
-    lo, hi = _ray_boundaries(centre, axes, rays, k_max, *arguments, MARCH_STEPS, BISECTION_STEPS)
+    lo, hi = _ray_boundaries(centre, axes, rays, k_max, k_max, *arguments, MARCH_STEPS,
+                             RESOLUTION)
     rng = np.random.default_rng(seed)
     for _ in range(refine_iterations):
-        order = np.argsort(lo)[:8]
-        order = order[np.isfinite(lo[order])]
+        order = _distinct_rays(rays, lo, count=8, separation=0.15)
         if order.size == 0:
             break
-        scales = np.repeat([0.02, 0.05, 0.1, 0.2], 16)[:, None]
+        scales = np.repeat([0.02, 0.05, 0.1, 0.2], 8)[:, None]
         candidates = rays[order].repeat(scales.size, axis=0)
         candidates += rng.normal(size=candidates.shape) * np.tile(scales, (order.size, 1))
         candidates /= np.linalg.norm(candidates, axis=1, keepdims=True)
         rays = np.vstack([rays[order], candidates])
-        lo, hi = _ray_boundaries(centre, axes, rays, k_max, *arguments, MARCH_STEPS,
-                                 BISECTION_STEPS)
+        bound = float(np.min(hi))
+        lo, hi = _ray_boundaries(centre, axes, rays, k_max, bound * (1 + RESOLUTION),
+                                 *arguments, MARCH_STEPS, RESOLUTION)
     best = int(np.argmin(lo))
     if not np.isfinite(lo[best]):
         capped = centre + k_max * axes * rays[0]
