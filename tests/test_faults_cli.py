@@ -1,0 +1,69 @@
+"""Tests of ``cuebench faults``: bad input exits 2, a small campaign prints JSON and .rrd."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from bench.cli import main
+from pilot.flight_generation import generate_flights
+
+
+@pytest.fixture(scope="module")
+def flights(tmp_path_factory):
+    """One Wright Flyer flight file, flown in JSBSim by the pilot model (about 1 s)."""
+    folder = tmp_path_factory.mktemp("flights")
+    generate_flights(folder, maneuvers=["pitch_doublet_descent"], progress=False)
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--types", "runaway,stuck"], "unknown fault type 'stuck'"),
+        (["--legs", "0,6"], r"leg index must be in \[0, 5\] \(got 6\)"),
+        (["--legs", "-1"], r"leg index must be in \[0, 5\] \(got -1\)"),
+        (["--workers", "0"], "--workers must be >= 1"),
+    ],
+)
+def test_bad_input_is_one_line_and_status_2(argv, message, flights, capsys):
+    assert main(["faults", "--flights", str(flights), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("cuebench: error:") and "\n" not in err
+    assert re.search(message, err)
+
+
+def test_fault_time_outside_the_run_and_file_errors(flights, tmp_path, capsys):
+    late = tmp_path / "late.toml"
+    late.write_text('[[faults]]\ntype = "valve-0"\nleg = 2\ntime_s = 3.5\n')
+    assert main(["faults", "--flights", str(flights), "--faults", str(late)]) == 2
+    assert "fault time_s must be in [0, 3) s, inside the run (got 3.5)" in capsys.readouterr().err
+    unknown = tmp_path / "unknown.json"
+    unknown.write_text('{"faults": [{"type": "jam", "leg": 1, "time_s": 1.0}]}')
+    assert main(["faults", "--flights", str(flights), "--faults", str(unknown)]) == 2
+    assert "fault type must be one of runaway" in capsys.readouterr().err
+    assert main(["faults", "--flights", str(tmp_path)]) == 2
+    assert "no flight files" in capsys.readouterr().err
+    assert main(["faults", "--flights", str(flights), "--faults", str(late),
+                 "--types", "runaway"]) == 2
+
+
+def test_small_campaign_prints_json_and_writes_one_rrd_per_scenario(flights, tmp_path,
+                                                                    capsys):
+    faults = tmp_path / "faults.json"
+    faults.write_text(json.dumps({"faults": [
+        {"type": "runaway", "leg": 4, "time_s": 0.4, "direction": -1}]}))
+    status = main(["faults", "--geometry", "baseline", "--flights", str(flights),
+                   "--faults", str(faults), "--json", "--rrd-dir", str(tmp_path / "rrd"),
+                   "--workers", "1"])
+    report = json.loads(capsys.readouterr().out)
+    names = [s["name"] for s in report["scenarios"]]
+    assert names == ["runaway-leg4--fast-safe", "runaway-leg4--far-safe",
+                     "runaway-leg4--fast-unguarded", "runaway-leg4--far-unguarded"]
+    assert status == 0 and report["summary"]["passed"]
+    assert all(s["passed"] for s in report["scenarios"][:2])
+    assert all(s["exceeded"] for s in report["scenarios"][2:])
+    assert sorted(p.name for p in (tmp_path / "rrd").iterdir()) == sorted(
+        f"{name}.rrd" for name in names)
