@@ -243,6 +243,40 @@ def washout_classical() -> dict[str, float]:
     }
 
 
+@benchmark
+def fault_campaign() -> dict[str, float]:
+    """Fault campaign wall time, 2 local workers against serial, on Wright Flyer (issue 7)."""
+    import tempfile
+
+    from bench.campaign import CampaignSettings, run_campaign, scenario_matrix
+    from bench.verify import trajectory_from_flight
+    from models import load_geometry
+    from pilot.flight_file import read_flight_file
+    from pilot.flight_generation import generate_flights
+
+    with tempfile.TemporaryDirectory() as folder:
+        paths = generate_flights(folder, progress=False)
+        trajectories = {p.stem: trajectory_from_flight(read_flight_file(p)) for p in paths}
+    geometry, settings = load_geometry(), CampaignSettings()
+    scenarios = scenario_matrix(geometry, trajectories, settings=settings)
+    results: list = []
+    parallel_s = timed(lambda: results.extend(
+        run_campaign(geometry, trajectories, scenarios, settings, workers=2)))
+    serial_s = timed(lambda: run_campaign(geometry, trajectories, scenarios, settings, workers=1))
+    simulated_s = sum(settings.duration_s for _ in scenarios)
+    return {
+        "fault_campaign_scenarios": float(len(scenarios)),
+        "fault_campaign_wall_2_workers_s": parallel_s,
+        "fault_campaign_wall_serial_s": serial_s,
+        "fault_campaign_serial_to_parallel_ratio": serial_s / parallel_s,
+        "fault_campaign_real_time_factor_serial": simulated_s / serial_s,
+        "fault_campaign_guarded_passed": float(sum(r.passed for r in results
+                                                   if r.safety_enabled)),
+        "fault_campaign_unguarded_flagged": float(sum(bool(r.exceeded) for r in results
+                                                      if not r.safety_enabled)),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", default="", help="run only benchmarks whose name contains this")
