@@ -18,8 +18,11 @@ ellipsoid** that does, with the centre free in x and z only:
 
 (volume ∝ Π a_i). It is solved with SLSQP (``scipy.optimize.minimize``,
 analytic gradients) on an active set: start from the samples farthest out in
-the paper's axis-projection ellipsoid (centred mid-range in x, z), add every
-sample that the solution leaves outside, and repeat until none is. The result
+the paper's axis-projection ellipsoid, add the samples that the solution
+leaves farthest outside, and repeat until none is. The problem is not convex
+in the centre, so it is solved from two centres (mid-range in x and z, as the
+paper's projections; and the neutral pose) and the smaller volume is kept;
+on the Wright Flyer trajectories both starts reach the same optimum. The result
 is finally scaled by the largest normalised radius (≥ 1 only by rounding),
 so containment holds to machine precision. The start point, the
 axis-projection box scaled uniformly to contain all points, is itself a
@@ -239,15 +242,31 @@ def fit_envelope(
     acceleration = _stack(trajectories, "acceleration")
     if poses.shape[0] == 0:
         raise EnvelopeError("fit_envelope needs at least one trajectory sample")
-    center, axes = projection_semi_axes(poses)
-    moving = axes > MIN_SEMI_AXIS
-    # Feasible start: the projection ellipsoid scaled to contain every sample.
+    mid_center, half = projection_semi_axes(poses)
+    # Two starts for the centre (mid-range, as the paper, and the neutral pose);
+    # the problem is not convex in the centre. The smaller volume wins.
+    fits = [_active_set_fit(poses, start, half, max_rounds) for start in (mid_center, 0 * half)]
+    center, axes = min(fits, key=lambda fit: float(np.sum(np.log(fit[1]))))
+    return MotionEnvelope(
+        center=tuple(float(v) for v in np.where(_FREE_CENTRE, center, 0.0)),
+        semi_axes=tuple(float(v) for v in axes),
+        max_velocity=tuple(float(v) for v in np.max(np.abs(velocity), axis=0)),
+        max_acceleration=tuple(float(v) for v in np.max(np.abs(acceleration), axis=0)),
+    )
+
+
+def _active_set_fit(
+    poses: np.ndarray, center: np.ndarray, half: np.ndarray, max_rounds: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Min-volume fit from ``center``; returns (centre, semi-axes) containing every sample."""
+    moving = half > MIN_SEMI_AXIS
+    axes = np.maximum(np.max(np.abs(poses - center), axis=0), MIN_SEMI_AXIS)
+    # Feasible start: the axis projections about ``center``, scaled to contain every sample.
     axes = axes * max(1.0, float(np.max(_radius(poses, center, axes))))
     active = np.zeros(poses.shape[0], dtype=bool)
     for _ in range(max_rounds):
         radius = _radius(poses, center, axes)
-        outside = radius > 1.0 + 1e-9
-        if active.any() and not outside.any():
+        if active.any() and not np.any(radius > 1.0 + 1e-9):
             break
         # the farthest samples (the worst violators first) join the active set
         active[np.argsort(radius)[-64:]] = True
@@ -256,12 +275,7 @@ def fit_envelope(
         if np.all(np.isfinite(trial_axes)) and np.all(trial_axes > 0.0):
             center, axes = trial_center, trial_axes
     axes = axes * max(1.0, float(np.max(_radius(poses, center, axes)))) * (1.0 + 1e-12)
-    return MotionEnvelope(
-        center=tuple(float(v) for v in np.where(_FREE_CENTRE, center, 0.0)),
-        semi_axes=tuple(float(v) for v in axes),
-        max_velocity=tuple(float(v) for v in np.max(np.abs(velocity), axis=0)),
-        max_acceleration=tuple(float(v) for v in np.max(np.abs(acceleration), axis=0)),
-    )
+    return center, axes
 
 
 def _radius(poses: np.ndarray, center: np.ndarray, axes: np.ndarray) -> np.ndarray:
