@@ -75,11 +75,13 @@ def expected_servo_forces(physics: BenchPhysics, poses: np.ndarray) -> np.ndarra
 
 
 def workspace_poses(physics: BenchPhysics, count: int = 20, seed: int = 0,
-                    margin_m: float = 0.01) -> np.ndarray:
-    """``count`` poses spread over the workspace (legs at least ``margin_m`` inside the stroke).
+                    margin_m: float = 0.01, force_fraction: float = 0.8) -> np.ndarray:
+    """``count`` rest poses spread over the workspace.
 
     The neutral pose first, then random poses (fixed seed) within ±0.1 m and
-    ±0.15 rad, kept when every leg is inside the stroke.
+    ±0.15 rad, kept when every leg is at least ``margin_m`` inside the stroke
+    and holding the platform there takes at most ``force_fraction`` of the
+    force rating (otherwise the platform could not rest there).
     """
     rng = np.random.default_rng(seed)
     low, high = physics.stroke_limits_m()
@@ -88,7 +90,9 @@ def workspace_poses(physics: BenchPhysics, count: int = 20, seed: int = 0,
     while len(poses) < count:
         pose = rng.uniform(-1.0, 1.0, 6) * scale
         lengths = np.linalg.norm(leg_vectors(physics.geometry, pose[None])[0], axis=-1)
-        if lengths.min() >= low + margin_m and lengths.max() <= high - margin_m:
+        inside = lengths.min() >= low + margin_m and lengths.max() <= high - margin_m
+        if inside and np.abs(expected_servo_forces(physics, pose)).max() <= (
+                force_fraction * physics.force_rating_n):
             poses.append(pose)
     return np.array(poses)
 

@@ -11,11 +11,13 @@ setpoint, so the driver commands, in each period T, the velocity that brings
 the setpoint from where it is to the next target: ``v = (s(t + T) − setpoint) / T``.
 MuJoCo clamps it to the velocity rating, which is how a real velocity-limited
 servo saturates. The servo's force is kp (setpoint − L) − kv L̇, which lags a
-moving command by kv / kp; with velocity feed-forward (the default) the target
-leads the commanded length by that lag, ``s = L_cmd + (kv / kp) L̇_cmd``, so
-the force becomes kp e + kv ė on the tracking error e, as in a servo
-controller with velocity feed-forward. All the interpolation and IK is done
-once, up front, so the per-period work is one subtraction.
+moving command by kv / kp (the bench's physical servo lag, kept by default).
+With ``velocity_feedforward`` the target leads the commanded length by that
+lag, ``s = L_cmd + (kv / kp) L̇_cmd``, so the force becomes kp e + kv ė on the
+tracking error e, as in a servo controller with velocity feed-forward (on the
+Wright Flyer flights it raises the specific-force correlation from ~0.97 to
+~0.99). All the interpolation and IK is done once, up front, so the
+per-period work is one subtraction.
 """
 
 from __future__ import annotations
@@ -55,11 +57,12 @@ class TrajectoryDriver(Hook):
     pose_rates : array (N, 6), optional
         Pose rates; when given, the pose is interpolated by cubic Hermite.
     velocity_feedforward : bool
-        Lead the setpoint by the servo lag kv / kp (:attr:`BenchPhysics.servo_lag_s`).
+        Lead the setpoint by the servo lag kv / kp (:attr:`BenchPhysics.servo_lag_s`);
+        off by default (a plain servo).
     """
 
     def __init__(self, geometry, t_s, poses, control_period_s: float, *, pose_rates=None,
-                 velocity_feedforward: bool = True) -> None:
+                 velocity_feedforward: bool = False) -> None:
         t = require_array("t_s", t_s, (None,), DriverError)
         if t.size < 2:
             raise DriverError(f"a trajectory needs at least 2 samples (got {t.size})")

@@ -220,16 +220,20 @@ def verify_trajectory(
     control_period_s: float = DEFAULT_CONTROL_PERIOD_S,
     progress: bool = False,
     physics: BenchPhysics | None = None,
+    velocity_feedforward: bool = False,
 ) -> VerifyResult:
     """Run the bench along ``trajectory`` (a :class:`washout.SimulatorTrajectory`).
 
     The bench starts at rest at the trajectory's first pose. ``physics`` may
     be passed to reuse a compiled bench of the same geometry.
+    ``velocity_feedforward`` compensates the servo lag
+    (:class:`bench.trajectory_driver.TrajectoryDriver`).
     """
     limits = limits or VerifyLimits()
     physics = physics if physics is not None else BenchPhysics(geometry, settings)
     driver = TrajectoryDriver(geometry, trajectory.t_s, trajectory.pose, control_period_s,
-                              pose_rates=trajectory.velocity)
+                              pose_rates=trajectory.velocity,
+                              velocity_feedforward=velocity_feedforward)
     physics.reset(driver.initial_pose)
     reference = _reference(geometry, trajectory, driver)
     scenario = Scenario(physics, [], driver.duration_s, control_period_s)

@@ -1,6 +1,7 @@
 """Commands of this stage (see ``bench.cli``): ``cuebench verify`` and ``cuebench inspect``.
 
-* ``verify [--geometry G] (--trajectory T | --flight F [--params P]) [--rrd OUT.rrd] [--json]``:
+* ``verify [--geometry G] (--trajectory T | --flight F [--params P]) [--rrd OUT.rrd]
+  [--feedforward] [--json]``:
   run the MuJoCo bench along a washout trajectory CSV, or along the washout of a flight
   file (flight → washout → bench); print the checks (or the JSON summary). Exit status 0
   when every check passes, 1 when one fails, 2 on bad input.
@@ -67,7 +68,8 @@ def _verify(args: argparse.Namespace) -> int:
         from washout.simulator_trajectory import read_trajectory_csv
 
         trajectory = read_trajectory_csv(args.trajectory)
-    result = verify_trajectory(geometry, trajectory, rrd_path=args.rrd, progress=not args.json)
+    result = verify_trajectory(geometry, trajectory, rrd_path=args.rrd, progress=not args.json,
+                               velocity_feedforward=args.feedforward)
     summary = result.summary
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -123,6 +125,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     source.add_argument("--flight", type=Path, help="flight file (run through the washout)")
     verify.add_argument("--params", type=Path, help="washout parameter file (with --flight)")
     verify.add_argument("--rrd", type=Path, help="write the rerun recording here")
+    verify.add_argument("--feedforward", action="store_true",
+                        help="servo velocity feed-forward (compensates the servo lag)")
     verify.add_argument("--json", action="store_true", help="print the JSON summary")
     verify.set_defaults(handler=_verify)
 

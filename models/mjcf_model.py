@@ -48,6 +48,8 @@ __all__ = [
     "build_model",
     "build_spec",
     "leg_neutral_lengths_m",
+    "leg_space_masses_kg",
+    "servo_damping_n_s_m",
     "shipped_xml_path",
     "write_shipped_xml",
     "write_shipped_xml_files",
@@ -89,23 +91,26 @@ class MjcfSettings:
         ``implicitfast`` and connect ``solref = 0.002 1`` holds the loop
         closure; 2 ms with 0.004 went unstable.
     slide_armature_kg
-        Reflected inertia of the motor and screw on the slide. It is what keeps
-        the stiff servo stable: √(kp / (m_rod + armature)) · timestep ≈ 0.4 < 1
-        (REFERENCE.md: with bare 0.5–1 kg rods the chain went unstable). It
-        adds inertia but no weight, so it does not enter the statics.
+        Reflected inertia of the motor and screw on the slide (40 kg: a
+        small ball-screw actuator reflects tens to hundreds of kg). It is what
+        keeps the stiff servo stable: √(kp / (m_rod + armature)) · timestep
+        ≈ 0.47 < 1 (REFERENCE.md: with bare 0.5–1 kg rods the chain went
+        unstable). It adds inertia but no weight, so it does not enter the statics.
     slide_damping_n_s_m
         Viscous friction of the actuator.
     hinge_damping_n_m_s_rad
         Small joint friction at the universal joints (damps leg swing).
     servo_stiffness_n_m
-        kp of the intvelocity servo [N/m]: the position error under a 1 kN
-        load is 0.25 mm; the servo's natural frequency against its share of
-        the payload is ~30 Hz, well above the cueing band.
+        kp of the intvelocity servo [N/m], 1e7: the position error under a
+        1 kN load is 0.1 mm, and the softest platform mode of the optimised
+        Wright Flyer layout (leg-space mass ~13 t, see
+        :func:`leg_space_masses_kg`) stays above 4 Hz (3 Hz at 4e6).
     servo_damping_ratio
-        kv is set to this fraction of critical damping of kp against the
-        leg's share of the payload mass plus the rod and armature. Critical
-        damping (1.0) settles the platform's rocking modes within 0.3 s (at
-        0.7 a 10 Hz rocking mode rang for ~1 s) at a lag kv / kp ≈ 7 ms.
+        kv = 2 ζ √(kp m) with m the heaviest leg-space modal mass (plus rod
+        and armature): ζ = 0.5 on the softest platform mode, the lighter modes
+        are then more than critically damped. Sized on the per-leg share of
+        the payload instead, the softest mode rang for seconds (ζ < 0.1). The
+        servo then lags a moving setpoint by kv / kp (≈ 9 ms on the baseline).
     closure_time_constant_s, closure_solimp_width_m
         ``solref`` of the connect constraints: 2 × timestep, the stiffest value
         that MuJoCo does not silently raise (refsafe), damping ratio 1.
@@ -118,11 +123,11 @@ class MjcfSettings:
     """
 
     timestep_s: float = 0.001
-    slide_armature_kg: float = 20.0
+    slide_armature_kg: float = 40.0
     slide_damping_n_s_m: float = 200.0
     hinge_damping_n_m_s_rad: float = 1.0
-    servo_stiffness_n_m: float = 4.0e6
-    servo_damping_ratio: float = 1.0
+    servo_stiffness_n_m: float = 1.0e7
+    servo_damping_ratio: float = 0.5
     closure_time_constant_s: float = 0.002
     closure_solimp_width_m: float = 0.001
     cushion_time_constant_s: float = 0.03
@@ -164,9 +169,30 @@ def _quat_z_to(direction: np.ndarray) -> np.ndarray:
     return quat
 
 
-def _effective_leg_mass_kg(geometry, settings: MjcfSettings) -> float:
-    """Mass a servo sees: its share of the payload plus rod and armature."""
-    return geometry.payload_mass_kg / 6.0 + geometry.rod_mass_kg + settings.slide_armature_kg
+def leg_space_masses_kg(geometry) -> np.ndarray:
+    """Modal masses (6,) of the payload seen from the legs at neutral [kg], ascending.
+
+    The eigenvalues of ``J_w⁻ᵀ M J_w⁻¹``, with M the payload's spatial mass
+    matrix at the platform reference point (mass, centre of mass, inertia) and
+    J_w the twist Jacobian (:func:`models.kinematics.twist_jacobian`). The
+    largest is the platform mode the legs move least effectively (usually
+    pitch or roll): with leg stiffness kp its frequency is √(kp / m).
+    """
+    from models.kinematics import twist_jacobian
+
+    m = float(geometry.payload_mass_kg)
+    c = np.asarray(geometry.payload_com_m, dtype=float)
+    cross = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+    spatial = np.block([[m * np.eye(3), -m * cross],
+                        [m * cross, geometry.inertia_matrix - m * cross @ cross]])
+    inverse = np.linalg.inv(twist_jacobian(geometry, np.zeros(6))[0])
+    return np.linalg.eigvalsh(inverse.T @ spatial @ inverse)
+
+
+def servo_damping_n_s_m(geometry, settings: MjcfSettings) -> float:
+    """kv of the servos: ``servo_damping_ratio`` on the heaviest leg-space mode."""
+    mass = leg_space_masses_kg(geometry)[-1] + geometry.rod_mass_kg + settings.slide_armature_kg
+    return 2.0 * settings.servo_damping_ratio * float(np.sqrt(settings.servo_stiffness_n_m * mass))
 
 
 def build_spec(geometry, settings: MjcfSettings | None = None) -> mujoco.MjSpec:
@@ -222,9 +248,7 @@ def build_spec(geometry, settings: MjcfSettings | None = None) -> mujoco.MjSpec:
     slide.joint.solref_limit = [settings.cushion_time_constant_s, 1.0]
     slide.joint.solimp_limit = [0.5, 0.95, settings.cushion_width_m, 0.5, 2.0]
     kp = settings.servo_stiffness_n_m
-    mass = _effective_leg_mass_kg(geometry, settings)
-    kv = 2.0 * settings.servo_damping_ratio * np.sqrt(kp * mass)
-    slide.actuator.set_to_intvelocity(kp=kp, kv=kv)
+    slide.actuator.set_to_intvelocity(kp=kp, kv=servo_damping_n_s_m(geometry, settings))
     v_max, f_max = geometry.actuator_velocity_rating_m_s, geometry.actuator_force_rating_n
     slide.actuator.ctrlrange = [-v_max, v_max]
     slide.actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE

@@ -32,7 +32,7 @@ def test_setpoints_reach_the_commanded_lengths_each_period(physics: BenchPhysics
     poses = np.zeros((t.size, 6))
     poses[:, 2] = -0.02 * np.sin(np.pi * t)   # heave up and back
     poses[:, 4] = 0.05 * t                     # pitch ramp
-    driver = TrajectoryDriver(physics.geometry, t, poses, 0.005, velocity_feedforward=False)
+    driver = TrajectoryDriver(physics.geometry, t, poses, 0.005)
     physics.reset(driver.initial_pose)
     probe = _Setpoints()
     Scenario(physics, [driver, probe], driver.duration_s, 0.005).run()
@@ -69,7 +69,7 @@ def test_velocity_feedforward_removes_most_of_the_servo_lag(physics, hermite) ->
         commanded = inverse_kinematics(physics.geometry, driver.commanded_poses(
             np.array(probe.times)))
         errors.append(np.sqrt(np.mean((np.array(probe.values) - commanded) ** 2)))
-    # Without feed-forward the lag kv/kp ≈ 7 ms costs ~ 7 ms × 0.15 m/s ≈ 1 mm.
+    # Without feed-forward the lag kv/kp ≈ 9 ms costs ~ 9 ms × 0.15 m/s ≈ 1 mm.
     assert errors[0] > 5e-4
     assert errors[1] < 0.3 * errors[0]
 
@@ -78,7 +78,7 @@ def test_commands_are_clamped_to_the_velocity_rating(physics: BenchPhysics) -> N
     t = np.array([0.0, 0.05, 0.1])
     poses = np.zeros((3, 6))
     poses[1:, 2] = -0.1                        # 10 cm heave step
-    driver = TrajectoryDriver(physics.geometry, t, poses, 0.005, velocity_feedforward=False)
+    driver = TrajectoryDriver(physics.geometry, t, poses, 0.005)
     physics.reset(driver.initial_pose)
     driver.before_step(physics)
     assert np.all(np.abs(physics.velocity_commands_m_s()) > physics.velocity_rating_m_s)

@@ -29,8 +29,8 @@
         <joint damping="1"/>
       </default>
       <default class="leg_slide">
-        <joint type="slide" solreflimit="0.03" solimplimit="0.5 0.95 0.005" range="0.6777 0.8777" ref="0.6777" armature="20" damping="200" limited="true"/>
-        <general ctrlrange="-0.5 0.5" ctrllimited="true" forcelimited="true" actlimited="true" forcerange="-4000 4000" actrange="0.6777 0.8777" dyntype="integrator" input="vel" biastype="affine" gainprm="4000000" biasprm="0 -4000000 -38297.1"/>
+        <joint type="slide" solreflimit="0.03" solimplimit="0.5 0.95 0.005" range="0.6777 0.8777" ref="0.6777" armature="40" damping="200" limited="true"/>
+        <general ctrlrange="-0.5 0.5" ctrllimited="true" forcelimited="true" actlimited="true" forcerange="-4000 4000" actrange="0.6777 0.8777" dyntype="integrator" input="vel" biastype="affine" gainprm="10000000" biasprm="0 -10000000 -87536.7"/>
       </default>
       <default class="leg_cylinder">
         <geom size="0.045 0.186368 0" rgba="0.35 0.38 0.42 1"/>
