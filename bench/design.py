@@ -375,6 +375,7 @@ def _hexapod_stage(context: _Context, directory: Path) -> dict[str, Any]:
         "evaluations": result.evaluations,
         "designs": [design.to_mapping() for design in result.designs],
     }
+    envelope_center = list(envelope.center)
     figures = []
     plot = _optional("models.workspace_plot", "plot_translation_workspace")
     if plot is not None:
@@ -387,7 +388,36 @@ def _hexapod_stage(context: _Context, directory: Path) -> dict[str, Any]:
             rotations(designs, envelope, directory / "rotation_slices.png")
             figures.append(_figure("hexapod", "Rotational slices", "rotation_slices.png"))
     detail = f"k {k0:.3f} → {k1:.3f}"
-    return {"detail": detail, "report": {"hexapod": report}, "figures": figures}
+    return {"detail": detail, "report": {"hexapod": report}, "figures": figures,
+            "objective": k1, "envelope_center": envelope_center}
+
+
+def _deliverable(context: _Context) -> tuple[dict[str, Any], float]:
+    """The simulator trajectories the optimised base is driven with, and their scale.
+
+    With ``bench.scale_to_workspace`` and an objective k < 1, every trajectory is
+    scaled about the envelope centre by 0.95·k (poses, rates and accelerations
+    alike, so it stays consistent): inside the base's workspace with a margin.
+    """
+    import numpy as np
+
+    from washout.simulator_trajectory import SimulatorTrajectory
+
+    stage, hexapod = context.upstream["trajectories"], context.upstream["hexapod"].data
+    names = [row["maneuver"] for row in stage.data["trajectories"]]
+    scale = 1.0
+    if context.config.bench.scale_to_workspace and hexapod["objective"] < 1.0:
+        scale = 0.95 * hexapod["objective"]
+    center = np.asarray(hexapod["envelope_center"])
+    trajectories = {}
+    for name, trajectory in zip(names, _trajectories(stage), strict=True):
+        if scale != 1.0:
+            trajectory = SimulatorTrajectory(
+                trajectory.t_s, center + scale * (trajectory.pose - center),
+                scale * trajectory.velocity, scale * trajectory.acceleration,
+            )
+        trajectories[name] = trajectory
+    return trajectories, scale
 
 
 def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
@@ -397,12 +427,11 @@ def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
 
     verify_trajectory = _needed("bench.verify", "verify_trajectory")
     geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
-    trajectories = context.upstream["trajectories"]
+    trajectories, scale = _deliverable(context)
     limit = context.config.bench.verify_duration_s
-    names = [row["maneuver"] for row in trajectories.data["trajectories"]]
-    bar = context.progress_bar("verification runs", len(names))
+    bar = context.progress_bar("verification runs", len(trajectories))
     rows = []
-    for name, full in zip(names, _trajectories(trajectories), strict=True):
+    for name, full in trajectories.items():
         keep = full.t_s <= full.t_s[0] + limit
         trajectory = SimulatorTrajectory(full.t_s[keep], full.pose[keep], full.velocity[keep],
                                          full.acceleration[keep])
@@ -411,6 +440,7 @@ def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
         peaks = summary["peaks"]
         rows.append({
             "flight": name,
+            "trajectory_scale": scale,
             "passed": summary["passed"],
             "duration_s": summary["duration_s"],
             "peak_leg_force_n": peaks["leg_force_n"],
@@ -423,7 +453,9 @@ def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
         (directory / f"{name}.json").write_text(json.dumps(summary, indent=1), "utf-8")
         bar.advance(f"{name}: {'pass' if summary['passed'] else 'FAIL'}")
     passed = sum(row["passed"] for row in rows)
-    return {"detail": f"{passed}/{len(rows)} runs pass", "report": {"verification": rows}}
+    detail = f"{passed}/{len(rows)} runs pass" + (
+        f" (trajectories scaled by {scale:.3f})" if scale != 1.0 else "")
+    return {"detail": detail, "report": {"verification": rows}}
 
 
 def _feedback_stage(context: _Context, directory: Path) -> dict[str, Any]:
@@ -503,6 +535,10 @@ def _feedback_stage(context: _Context, directory: Path) -> dict[str, Any]:
                                 "cost_before": before if math.isfinite(before) else None,
                                 "cost_after": after if math.isfinite(after) else None})
         record["refinements"] = refinements
+        if not any(r["cost_after"] is not None and r["cost_after"] != r["cost_before"]
+                   for r in refinements):
+            record["note"] = "no washout refinement improved the loop; iterations stop"
+            break
     for task, params in washouts.items():
         save_washout_parameters(params, directory / f"washout_final_{task}.json")
     holds = iterations[-1]["holds"]
@@ -520,6 +556,11 @@ def _feedback_stage(context: _Context, directory: Path) -> dict[str, Any]:
     return {"detail": verdict, "report": {"feedback": report}, "figures": figures}
 
 
+def _fault_inputs(config: DesignConfig) -> dict[str, Any]:
+    return {"faults": parameters_to_mapping(config.faults),
+            "scale_to_workspace": config.bench.scale_to_workspace}
+
+
 def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
     """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss).
 
@@ -533,9 +574,7 @@ def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
 
     settings = context.config.faults
     geometry = load_geometry(context.upstream["hexapod"].path("geometry.json"))
-    stage = context.upstream["trajectories"]
-    trajectories = dict(zip((row["maneuver"] for row in stage.data["trajectories"]),
-                            _trajectories(stage), strict=True))
+    trajectories, scale = _deliverable(context)
     campaign = CampaignSettings(safety=settings.safety)
     scenarios = scenario_matrix(geometry, trajectories, settings.types, settings.legs, campaign,
                                 safety=(True, False) if settings.unguarded else (True,))
@@ -560,6 +599,8 @@ def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
     guarded = [row for row, s in zip(rows, scenarios, strict=True) if s.safety_enabled]
     flagged = [row for row, s in zip(rows, scenarios, strict=True) if not s.safety_enabled]
     detail = f"{sum(r['passed'] for r in guarded)}/{len(guarded)} guarded scenarios pass"
+    if scale != 1.0:
+        detail += f" (trajectories scaled by {scale:.3f})"
     if flagged:
         detail += f", {sum(r['passed'] for r in flagged)}/{len(flagged)} unguarded flagged"
     return {"detail": detail, "report": {"faults": rows}}
@@ -573,7 +614,7 @@ STAGES: tuple[_Stage, ...] = (
     _Stage("envelope", ("trajectories",), lambda config: None, _envelope_stage),
     _Stage("hexapod", ("envelope",), _sections("hexapod"), _hexapod_stage),
     _Stage("verification", ("hexapod", "trajectories"), _sections("bench"), _verification_stage),
-    _Stage("faults", ("hexapod", "trajectories"), _sections("faults"), _faults_stage),
+    _Stage("faults", ("hexapod", "trajectories"), _fault_inputs, _faults_stage),
     _Stage("feedback", ("washout", "hexapod"),
            _sections("aircraft", "washout", "bench", "feedback"), _feedback_stage),
 )

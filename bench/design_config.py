@@ -150,7 +150,7 @@ class HexapodSettings:
     baseline: str = "baseline"
     stroke_m: float = 0.2
     stroke_auto: bool = False
-    max_iterations: int = 40
+    max_iterations: int = 25
     population: int = 8
     designs: int = 3
     seed: int = 0
@@ -177,12 +177,18 @@ class BenchSettings:
         Attitude amplitude of the OMCT sines at the pilot's station [deg].
     omct_cycles : int
         Sine periods per frequency (the first is discarded as transient).
+    scale_to_workspace : bool
+        True: when the optimised base holds only k < 1 times the envelope, the
+        verification runs and the fault campaign drive it with the trajectories
+        scaled about the envelope centre by 0.95·k (the motion it can deliver);
+        False: the trajectories as they are (legs then hit their stops).
     """
 
     verify_duration_s: float = 30.0
     omct_frequencies_rad_s: tuple[float, ...] = (0.398, 1.0, 2.512, 3.981, 6.31, 10.0)
     omct_amplitude_deg: float = 1.0
     omct_cycles: int = 3
+    scale_to_workspace: bool = True
 
     def __post_init__(self) -> None:
         require_range(

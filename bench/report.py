@@ -84,7 +84,8 @@ def _fmt(value: Any, digits: int = 3) -> str:
     if isinstance(value, float):
         if not math.isfinite(value):
             return str(value)
-        return f"{value:.{digits}g}" if abs(value) >= 10 ** (digits + 1) else f"{value:.{digits}f}"
+        return f"{value:.4g}" if abs(value) >= 1e5 or 0 < abs(value) < 1e-3 else (
+            f"{value:.{digits}f}")
     return str(value)
 
 
