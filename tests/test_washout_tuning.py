@@ -94,3 +94,11 @@ def test_shipped_optimal_sets_beat_cw2_on_cost(aircraft):
             costs = [evaluate_loop(aircraft, axis, task, weights,
                                    cueing=washout_cueing(p, task)).cost for p in (CW2, optimal)]
             assert costs[1] < costs[0], (axis, task, costs)
+
+
+def test_no_stable_washout_keeps_the_start_set(aircraft):
+    """With 0.4 s of simulation delay no washout stabilises the real-flight pilot."""
+    tuning = tune_washout(aircraft, "pitch", "maneuver", simulation_delay_s=0.4, grid_points=3)
+    assert not tuning.stable and tuning.cost == math.inf
+    assert tuning.params == CW2
+    assert tuning.to_dict()["cost"] is None and tuning.to_dict()["stable"] is False

@@ -38,11 +38,17 @@ import numpy as np
 
 from pilot.validation import InputError, require_positive
 from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory
-from washout.washout_parameters import WashoutParameters
+from washout.washout_parameters import (
+    RotationalChannel,
+    TiltCoordination,
+    TranslationalChannel,
+    WashoutParameters,
+)
 
 __all__ = [
     "ClassicalWashout",
     "WashoutInputError",
+    "discrete_coefficients",
     "rotational_transfer_functions",
     "tilt_transfer_function",
     "translational_transfer_functions",
@@ -56,7 +62,9 @@ class WashoutInputError(InputError):
     """Input signals of the washout that are not finite or have the wrong shape."""
 
 
-def translational_transfer_functions(channel) -> list[control.TransferFunction]:
+def translational_transfer_functions(
+    channel: TranslationalChannel,
+) -> list[control.TransferFunction]:
     """Position, velocity and acceleration per unit inertial input acceleration.
 
     Parameters
@@ -76,7 +84,7 @@ def translational_transfer_functions(channel) -> list[control.TransferFunction]:
     return [control.minreal(high_pass / s**k, verbose=False) for k in (2, 1, 0)]
 
 
-def rotational_transfer_functions(channel) -> list[control.TransferFunction]:
+def rotational_transfer_functions(channel: RotationalChannel) -> list[control.TransferFunction]:
     """Euler angle and Euler rate per unit (scaled) Euler-rate input."""
     s = control.tf("s")
     w, z = channel.omega_hp_rad_s, channel.zeta_hp
@@ -84,7 +92,7 @@ def rotational_transfer_functions(channel) -> list[control.TransferFunction]:
     return [control.minreal(high_pass / s, verbose=False), high_pass]
 
 
-def tilt_transfer_function(tilt) -> control.TransferFunction:
+def tilt_transfer_function(tilt: TiltCoordination) -> control.TransferFunction:
     """Tilt-coordination low-pass ω²/(s² + 2ζωs + ω²) (linear part, before arcsin)."""
     s = control.tf("s")
     w, z = tilt.omega_lp_rad_s, tilt.zeta_lp
@@ -102,7 +110,7 @@ def _discrete_channel(transfer_functions, prewarp_rad_s: float, dt_s: float):
     a, b = np.asarray(base.A), np.asarray(base.B)
     rows, feed = [np.asarray(base.C)], [np.asarray(base.D)]
     for _ in transfer_functions[1:]:
-        feed.append(rows[-1] @ b + 0.0)
+        feed.append(rows[-1] @ b)
         rows.append(rows[-1] @ a)
     mimo = control.ss(a, b, np.vstack(rows), np.vstack(feed))
     discrete = control.sample_system(mimo, dt_s, method="tustin", prewarp_frequency=prewarp_rad_s)

@@ -145,12 +145,16 @@ def _tune(args: argparse.Namespace) -> int:
             results.append(tuning.to_dict())
             params = with_axis_values(params, axis, tuning.values)
             meter.advance(f"{axis} {task}: J/J_real = "
-                          f"{tuning.cost / tuning.cost_real_flight:.3f}")
+                          f"{tuning.cost / tuning.cost_real_flight:.3g}")
         merged[task] = params
     lines = []
     for r in results:
         values = ", ".join(f"{k}={v:.4g}" for k, v in r["values"].items())
         start = "unstable" if r["cost_start"] is None else f"{r['cost_start']:.4g}"
+        if not r["stable"]:
+            lines.append(f"{r['axis']} {r['task']}: no washout in the box stabilises the loop "
+                         f"with the real-flight weights; kept {values}")
+            continue
         lines.append(f"{r['axis']} {r['task']}: {values}; J = {r['cost']:.4g} "
                      f"(start {start}, real flight {r['cost_real_flight']:.4g})")
     if args.write:

@@ -168,6 +168,9 @@ class WashoutTuning:
         in real flight (no cueing), all with the fixed real-flight weights.
     evaluations : int
         Loop evaluations used.
+    stable : bool
+        False when no washout in the box stabilises the loop with the fixed weights;
+        then ``params`` is the start set unchanged and ``cost`` is inf.
     """
 
     axis: str
@@ -178,6 +181,7 @@ class WashoutTuning:
     cost_start: float
     cost_real_flight: float
     evaluations: int
+    stable: bool = True
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready mapping (non-finite costs become None)."""
@@ -188,7 +192,7 @@ class WashoutTuning:
                 "cost": num(self.cost), "cost_start": num(self.cost_start),
                 "cost_real_flight": num(self.cost_real_flight),
                 "cost_ratio_to_real_flight": num(self.cost / self.cost_real_flight),
-                "evaluations": self.evaluations}
+                "evaluations": self.evaluations, "stable": self.stable}
 
 
 def tune_washout(
@@ -273,8 +277,11 @@ def tune_washout(
             if cost < best_cost:
                 best_x, best_cost = x, cost
     if best_cost >= _UNSTABLE:
-        raise TuningError(f"no washout in the search box gives a stable {axis} {task} loop "
-                          "with the real-flight pilot weights")
+        # With the simulation delay the real-flight pilot cannot be stabilised by any
+        # washout in the box (e.g. a high visual gain): nothing to tune, keep the start.
+        kept = {n: start_values[n] for n in free}
+        return WashoutTuning(axis, task, params, kept, math.inf, cost_start, real.cost,
+                             evaluations, stable=False)
     x0 = np.clip(best_x, [b[0] for b in limits], [b[1] for b in limits])
     for _ in range(2):  # one restart: Nelder–Mead's simplex can collapse early
         result = optimize.minimize(objective, x0, method="Nelder-Mead", bounds=limits,
