@@ -145,10 +145,12 @@ def washout_cueing(params: WashoutParameters, task: str,
 
 
 def _real_flight(aircraft, axis: str, task: str, weights=None):
+    """(weights, real-flight loop metrics); default weights: visual-and-motion adaptation."""
     from pilot import adapt_weights, evaluate_loop
 
     if weights is None:
-        return adapt_weights(aircraft, axis, task, "visual-motion").weights, None
+        adaptation = adapt_weights(aircraft, axis, task, "visual-motion")
+        return adaptation.weights, adaptation.metrics
     return weights, evaluate_loop(aircraft, axis, task, weights)
 
 
@@ -235,7 +237,6 @@ def tune_washout(
         free = [n for n in free if n not in _TILT_ONLY]
     free = tuple(free)
     weights, real = _real_flight(aircraft, axis, task, weights)
-    real = evaluate_loop(aircraft, axis, task, weights) if real is None else real
     evaluations = 0
 
     def to_values(x: np.ndarray) -> dict[str, float]:
@@ -317,7 +318,6 @@ def cost_map(
     lp = np.logspace(-1.0, 1.3, 15) if omega_lp_rad_s is None else np.asarray(omega_lp_rad_s)
     hp = np.logspace(-1.5, 1.0, 15) if omega_hp_rad_s is None else np.asarray(omega_hp_rad_s)
     weights, real = _real_flight(aircraft, axis, task, weights)
-    real = evaluate_loop(aircraft, axis, task, weights) if real is None else real
     cost = np.empty((lp.size, hp.size))
     for i, w_lp in enumerate(lp):
         for j, w_hp in enumerate(hp):
