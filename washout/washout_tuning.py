@@ -29,7 +29,15 @@ Choices (ours, documented):
   d = rms over 200 log-spaced ω in [0.1, 20] rad/s of |ln H_a − ln H_b|
   = sqrt(mean(ln²|H_a/H_b| + ∠²(H_a/H_b))), log-magnitude in nepers and phase
   in radians (1 Np = 8.69 dB); the log-magnitude rms [dB] and phase rms [deg]
-  are reported too.
+  are reported too. The acceptance distance compares the simulator pilot's
+  U/E (Eq. 5/6 with the canals feeling the washout, as Fig. 10 draws it) with
+  the real-flight pilot's; the strategy distance puts the simulator weights in
+  the real-flight loop instead.
+
+Outcome on the Wright Flyer (see the issue-3 note): the J-optimal sets lower J
+and bring σ_e closer in three of four axis × task, the U/E distance smaller in
+three of four (not pitch disturbance, where the optimum uses the high-pass's
+phase lead against the 70 ms delay) and the strategy distance smaller in all four.
 """
 
 from __future__ import annotations
@@ -414,9 +422,11 @@ def simulator_rows(aircraft, optimal: Mapping[str, WashoutParameters] | None = N
     """Table 1's simulator rows ("cw2", "optimal") for every axis × task.
 
     Each row has the keys of ``pilot.table.pilot_table`` rows plus
-    ``pilot_distance`` (:func:`pilot_distance` of the re-adapted pilot to the
-    real-flight visual-and-motion pilot) and ``std_error_gap_deg``
-    (|σ_e − σ_e(real flight)|).
+    ``pilot_distance`` (:func:`pilot_distance` of the re-adapted pilot's U/E in
+    the simulator, canals feeling the washout, to the real-flight
+    visual-and-motion pilot), ``strategy_distance`` (the same with the
+    re-adapted weights in the real-flight loop: the change of control strategy)
+    and ``std_error_gap_deg`` (|σ_e − σ_e(real flight)|).
 
     Parameters
     ----------
@@ -445,6 +455,9 @@ def simulator_rows(aircraft, optimal: Mapping[str, WashoutParameters] | None = N
                 h_sim = pilot_response(aircraft, axis, task, adapted.weights,
                                        DISTANCE_OMEGA_RAD_S, cueing=cueing)
                 row["pilot_distance"] = pilot_distance(h_sim, h_real)
+                h_strategy = pilot_response(aircraft, axis, task, adapted.weights,
+                                            DISTANCE_OMEGA_RAD_S)
+                row["strategy_distance"] = pilot_distance(h_strategy, h_real)
                 row["std_error_gap_deg"] = abs(adapted.metrics.std_error_deg
                                                - real.metrics.std_error_deg)
                 paper = published.get((axis, task, name)) \
