@@ -14,8 +14,8 @@ flown in the time domain with JSBSim's turbulence on. Each maneuver of
    descriptive model with its delay and neuromotor lag) close pitch on the
    canard and roll on wing warp with the rudder interlink. Their weights are
    ``pilot.adapt_weights(aircraft, axis, task, "visual-motion")``: real flight,
-   visual and motion, for the maneuver's task (tracking maneuvers use the
-   maneuver task, regulation in turbulence the disturbance task). The pilot
+   visual and motion, for each axis's task in the maneuver (tracking: the
+   maneuver task; regulation: the disturbance task). The pilot
    sees e = θ_c − θ, ė = θ̇_c − θ̇ (Euler rates) and feels the body angular
    acceleration q̇ (ṗ for roll).
 3. **Outer loop: the pilot's guidance.** A slow altitude-hold loop, well below
@@ -48,7 +48,9 @@ throttle with no excess power (no climbs); its single lumped propeller (the
 real two counter-rotated) couples yaw rate into pitch, ∂q̇/∂r ≈ −8 s⁻¹, so a
 right turn pitches the nose down; and trimmed at −0.21 rad of the canard's
 −0.35 rad nose-up stop, with canard stall before the stop, it has little
-nose-up authority beyond trim.
+nose-up authority beyond trim. The maneuver-task pitch weights sit at a gain
+margin of about 1.1–1.3 and fly a sustained 1.8 Hz pitch limit cycle, so the
+shipped maneuvers fly pitch with the disturbance-task weights (``pitch_task``).
 
 **Departure.** A run that touches the ground (any gear or structure contact
 force, or CG height below ``min_height_m``), exceeds the attitude limits or
@@ -164,6 +166,8 @@ class Maneuver:
         What the maneuver is, in one sentence.
     task : {'maneuver', 'disturbance'}
         Pilot task whose adapted weights fly it (tracking vs regulation).
+    pitch_task, roll_task : {'', 'maneuver', 'disturbance'}
+        Per-axis override of ``task`` ('' = ``task``).
     duration_s : float
         Length of the file [s].
     altitude_m : float
@@ -194,14 +198,22 @@ class Maneuver:
     turbulence_w20_m_s: float = 0.0
     turbulence_severity: int = 3
     gust: Gust | None = None
+    pitch_task: str = ""
+    roll_task: str = ""
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
             raise FlightGenerationError(f"name must be an identifier (got {self.name!r})")
-        if self.task not in ("maneuver", "disturbance"):
-            raise FlightGenerationError(
-                f"{self.name}: task must be 'maneuver' or 'disturbance' (got {self.task!r})"
-            )
+        for name, allowed in (
+            ("task", ("maneuver", "disturbance")),
+            ("pitch_task", ("", "maneuver", "disturbance")),
+            ("roll_task", ("", "maneuver", "disturbance")),
+        ):
+            if getattr(self, name) not in allowed:
+                raise FlightGenerationError(
+                    f"{self.name}: {name} must be 'maneuver' or 'disturbance' "
+                    f"(got {getattr(self, name)!r})"
+                )
         require_range("duration_s", self.duration_s, 1.0, 3600.0, error=FlightGenerationError)
         require_range("altitude_m", self.altitude_m, 1.0, 3000.0, error=FlightGenerationError)
         for name in ("altitude_profile_m", "pitch_profile_deg", "roll_profile_deg"):
@@ -212,6 +224,10 @@ class Maneuver:
         require_range(
             "turbulence_severity", self.turbulence_severity, 0, 7, error=FlightGenerationError
         )
+
+    def axis_task(self, axis: str) -> str:
+        """The pilot task of ``axis`` ('pitch' or 'roll')."""
+        return getattr(self, f"{axis}_task") or self.task
 
 
 @dataclass(frozen=True)
@@ -470,12 +486,16 @@ def _adapted_weights(aircraft: Aircraft, axis: str, task: str) -> PilotWeights:
     return adapt_weights(aircraft, axis, task, "visual-motion").weights
 
 
-def _pilots(aircraft: Aircraft, setup: FlightSetup, task: str) -> dict[str, PilotController]:
-    """Fresh pitch and roll PilotControllers with the adapted weights."""
+def _pilots(
+    aircraft: Aircraft, setup: FlightSetup, maneuver: Maneuver
+) -> dict[str, PilotController]:
+    """Fresh pitch and roll PilotControllers with the adapted weights of each axis's task."""
     from pilot.controller import PilotController
 
     return {
-        axis: PilotController(aircraft.pilot, _adapted_weights(aircraft, axis, task), setup.dt_s)
+        axis: PilotController(
+            aircraft.pilot, _adapted_weights(aircraft, axis, maneuver.axis_task(axis)), setup.dt_s
+        )
         for axis in ("pitch", "roll")
     }
 
@@ -508,7 +528,7 @@ def fly_maneuver(
 
     setup = setup or FlightSetup()
     aircraft = load_aircraft(setup.linear_aircraft)
-    pilots = _pilots(aircraft, setup, maneuver.task)
+    pilots = _pilots(aircraft, setup, maneuver)
     trim = _trim(setup, maneuver.altitude_m)
     pitch_power, roll_power = _control_power(setup, maneuver.altitude_m, trim)
     sim = _Jsbsim(setup)
@@ -621,7 +641,7 @@ def fly_maneuver(
             "seed": seed,
             "jsbsim_seed": jsbsim_seed,
             "generator": "cuebench.pilot.flight_generation (JSBSim + adapted pilot model)",
-            "pilot_task": maneuver.task,
+            "pilot_task": {axis: maneuver.axis_task(axis) for axis in pilots},
             "pilot_weights": {axis: pilots[axis].weights.to_dict() for axis in pilots},
             "control_gain_pitch": k_pitch,
             "control_gain_roll": k_roll,

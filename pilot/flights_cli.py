@@ -38,9 +38,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="fly only this maneuver (repeatable)",
     )
+    generate.add_argument("--plot", metavar="DIR", help="also plot each flight (PNG) here")
     generate.set_defaults(handler=_generate)
     check = commands.add_parser("check", help="validate one flight file")
     check.add_argument("file", help="flight file (.csv, optional sidecar .json)")
+    check.add_argument("--plot", metavar="PNG", help="also plot its time histories")
     check.set_defaults(handler=_check)
 
 
@@ -52,6 +54,14 @@ def _generate(args: argparse.Namespace) -> int:
     )
     for path in paths:
         print(path)
+    if args.plot:
+        from pathlib import Path
+
+        from pilot.flight_file import read_flight_file
+        from pilot.flight_plot import plot_flight
+
+        for path in paths:
+            plot_flight(read_flight_file(path), Path(args.plot) / f"{path.stem}.png")
     return 0
 
 
@@ -59,6 +69,10 @@ def _check(args: argparse.Namespace) -> int:
     from pilot.flight_file import read_flight_file
 
     record = read_flight_file(args.file)
+    if args.plot:
+        from pilot.flight_plot import plot_flight
+
+        plot_flight(record, args.plot)
     meta = record.metadata
     peak_force = abs(record.specific_force_body).max(axis=0)
     peak_rate = abs(record.angular_rate_body).max(axis=0)

@@ -105,7 +105,17 @@ def test_control_mapping_matches_eq7_control_power(short_level):
     roll_power = b[states.index("P"), inputs.index("DaCmd")] / 0.148
     assert record.metadata["control_gain_pitch"] * pitch_power == pytest.approx(15.0941, rel=0.15)
     assert record.metadata["control_gain_roll"] * roll_power == pytest.approx(2.8655, rel=0.15)
-    assert record.metadata["pilot_task"] == "disturbance"
+    assert record.metadata["pilot_task"] == {"pitch": "disturbance", "roll": "disturbance"}
+
+
+def test_calm_straight_flight_settles_without_a_limit_cycle(short_level):
+    # The shipped pitch weights give a damped loop: in calm air the start-up
+    # transient dies out (a marginal loop keeps oscillating at about 1.8 Hz).
+    calm = dataclasses.replace(short_level, duration_s=12.0, turbulence_w20_m_s=0.0)
+    record = fly_maneuver(calm, SHIPPED.setup)
+    late = record.t_s > 8.0
+    assert math.degrees(np.std(record.angular_rate_body[late, 1])) < 0.02
+    assert math.degrees(np.ptp(record.extra["pitch_surface"][late])) < 0.1
 
 
 def test_departure_is_an_error_and_writes_nothing(tmp_path):

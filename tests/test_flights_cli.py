@@ -50,8 +50,11 @@ def test_generate_writes_checked_files(tmp_path, capsys):
     captured = capsys.readouterr()
     assert captured.out.strip() == str(out / "hop.csv")
     assert "[flights generate] 1/1 hop" in captured.err
-    assert main(["flights", "check", str(out / "hop.csv")]) == 0
+    assert (
+        main(["flights", "check", str(out / "hop.csv"), "--plot", str(tmp_path / "hop.png")]) == 0
+    )
     assert "ok: 301 samples" in capsys.readouterr().out
+    assert (tmp_path / "hop.png").stat().st_size > 10_000
 
 
 def test_generate_bad_maneuver_name_exit_2(tmp_path, capsys):
