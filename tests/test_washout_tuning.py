@@ -102,3 +102,20 @@ def test_no_stable_washout_keeps_the_start_set(aircraft):
     assert not tuning.stable and tuning.cost == math.inf
     assert tuning.params == CW2
     assert tuning.to_dict()["cost"] is None and tuning.to_dict()["stable"] is False
+
+
+def test_simulator_rows_acceptance_figures(aircraft):
+    """Shipped sets vs CW2 after re-adapting the pilot (figures in the issue-3 note)."""
+    from washout.washout_tuning import simulator_rows
+
+    rows = {(r["axis"], r["task"], r["feedback"]): r for r in simulator_rows(aircraft)}
+    assert len(rows) == 8
+    for axis in ("pitch", "roll"):
+        for task in ("disturbance", "maneuver"):
+            cw2, opt = rows[axis, task, "cw2"], rows[axis, task, "optimal"]
+            assert opt["strategy_distance"]["distance"] < cw2["strategy_distance"]["distance"]
+            assert opt["paper"] is not None and opt["distance"] is not None
+    for axis, task in (("roll", "disturbance"), ("pitch", "maneuver")):
+        cw2, opt = rows[axis, task, "cw2"], rows[axis, task, "optimal"]
+        assert opt["pilot_distance"]["distance"] < cw2["pilot_distance"]["distance"]
+        assert opt["std_error_gap_deg"] < cw2["std_error_gap_deg"]
