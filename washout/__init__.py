@@ -1,47 +1,43 @@
-"""Stages 2 and 3: the classical washout, its tuning, trajectories and the envelope."""
+"""Stages 2 and 3: the classical washout, its tuning, trajectories and the envelope.
 
-from washout.classical_washout import ClassicalWashout, WashoutInputError
-from washout.envelope import (
-    EnvelopeError,
-    MotionEnvelope,
-    fit_envelope,
-    load_envelope,
-    trajectories_from_flights,
-)
-from washout.omct import OMCT_FREQUENCIES_RAD_S, OMCT_TESTS, fundamental, omct_signals, run_omct
-from washout.simulator_trajectory import SimulatorTrajectory, TrajectoryError, read_trajectory_csv
-from washout.washout_cueing import WashoutCueing
-from washout.washout_parameters import (
-    WashoutParameterError,
-    WashoutParameters,
-    load_washout_parameters,
-    save_washout_parameters,
-)
-from washout.washout_tuning import WashoutTuning, cost_map, pilot_distance, tune_washout
+The names load on first use (PEP 562): the washout imports python-control,
+scipy and numba, and ``cuebench --help`` must stay fast.
+"""
 
-__all__ = [
-    "OMCT_FREQUENCIES_RAD_S",
-    "OMCT_TESTS",
-    "ClassicalWashout",
-    "EnvelopeError",
-    "MotionEnvelope",
-    "SimulatorTrajectory",
-    "TrajectoryError",
-    "WashoutCueing",
-    "WashoutInputError",
-    "WashoutParameterError",
-    "WashoutParameters",
-    "WashoutTuning",
-    "cost_map",
-    "fit_envelope",
-    "fundamental",
-    "load_envelope",
-    "load_washout_parameters",
-    "omct_signals",
-    "pilot_distance",
-    "read_trajectory_csv",
-    "run_omct",
-    "save_washout_parameters",
-    "trajectories_from_flights",
-    "tune_washout",
-]
+import importlib
+
+_LAZY = {
+    "ClassicalWashout": "washout.classical_washout",
+    "EnvelopeError": "washout.envelope",
+    "MotionEnvelope": "washout.envelope",
+    "OMCT_FREQUENCIES_RAD_S": "washout.omct",
+    "OMCT_TESTS": "washout.omct",
+    "SimulatorTrajectory": "washout.simulator_trajectory",
+    "TrajectoryError": "washout.simulator_trajectory",
+    "WashoutCueing": "washout.washout_cueing",
+    "WashoutInputError": "washout.classical_washout",
+    "WashoutParameterError": "washout.washout_parameters",
+    "WashoutParameters": "washout.washout_parameters",
+    "WashoutTuning": "washout.washout_tuning",
+    "cost_map": "washout.washout_tuning",
+    "fit_envelope": "washout.envelope",
+    "fundamental": "washout.omct",
+    "load_envelope": "washout.envelope",
+    "load_washout_parameters": "washout.washout_parameters",
+    "omct_signals": "washout.omct",
+    "pilot_distance": "washout.washout_tuning",
+    "read_trajectory_csv": "washout.simulator_trajectory",
+    "run_omct": "washout.omct",
+    "save_washout_parameters": "washout.washout_parameters",
+    "trajectories_from_flights": "washout.envelope",
+    "tune_washout": "washout.washout_tuning",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'washout' has no attribute {name!r}")
+
+
+__all__ = list(_LAZY)
