@@ -8,7 +8,8 @@ where the neutral pose sits in the stroke (the actuator cut length follows:
 L_min = mean neutral leg length − fraction · stroke). The stroke is fixed
 (the paper keeps 20 cm), or with ``stroke_m=None`` it is a variable too and
 the smallest stroke with k ≥ 1 is sought (designed to the requirement); then
-all lengths of the layout scale with the stroke.
+all lengths of the layout scale with the stroke, and each returned design's
+stroke is finally bisected to the smallest one with k ≥ 1 at full resolution.
 
 The optimiser is :func:`scipy.optimize.differential_evolution` (seeded,
 bounded, started from the template's own layout). The energy is −k
@@ -196,6 +197,40 @@ class OptimisationResult:
     time_s: float
 
 
+def _smallest_stroke(template: HexapodGeometry, envelope: MotionEnvelope, variables: np.ndarray,
+                     stroke: float, steps: int = 14) -> float:
+    """Smallest stroke near ``stroke`` at which the layout reaches k ≥ 1 (full resolution).
+
+    The layout scales with the stroke, so k grows with it; the bracket is
+    widened by 5 % steps and then bisected. Returns the bracket's upper end.
+    """
+    def contains(value: float) -> bool:
+        try:
+            geometry = layout_geometry(template, variables, value)
+        except GeometryError:
+            return False
+        return workspace_objective(geometry, envelope).objective >= 1.0
+
+    low = high = stroke
+    for _ in range(40):
+        if contains(high) or high >= STROKE_BOUNDS_M[1]:
+            break
+        low, high = high, min(high * 1.05, STROKE_BOUNDS_M[1])
+    if low == high:
+        for _ in range(40):
+            low = max(low / 1.05, STROKE_BOUNDS_M[0])
+            if not contains(low) or low <= STROKE_BOUNDS_M[0]:
+                break
+            high = low
+    for _ in range(steps):
+        middle = 0.5 * (low + high)
+        if contains(middle):
+            high = middle
+        else:
+            low = middle
+    return high
+
+
 class _Energy:
     """Energy of a design vector: −k + rating penalties, or stroke + shortfall (auto)."""
 
@@ -305,6 +340,8 @@ def optimise_geometry(
     found = []
     for x in chosen:
         variables, stroke = energy.split(x)
+        if stroke_m is None:
+            stroke = _smallest_stroke(template, envelope, variables, stroke)
         geometry = layout_geometry(template, variables, stroke)
         objective = workspace_objective(geometry, envelope)
         force, velocity = envelope_load_check(geometry, envelope, min(objective.objective, 1.0))

@@ -97,3 +97,8 @@ def test_stroke_auto_finds_a_shorter_stroke_that_contains_a_small_envelope(basel
     best = result.designs[0]
     assert best.objective.objective >= 1.0
     assert best.geometry.stroke_m < baseline.stroke_m
+    # Smallest: 1 % less stroke (same layout, scaled) no longer contains the envelope.
+    variables = np.array(list(best.variables.values())) * np.where(
+        [name.endswith("_m") for name in DESIGN_VARIABLES], 0.2 / best.geometry.stroke_m, 1.0)
+    shorter = layout_geometry(baseline, variables, 0.99 * best.geometry.stroke_m)
+    assert workspace_objective(shorter, small).objective < 1.0
