@@ -68,6 +68,13 @@ from pilot.validation import InputError, require_array, require_non_negative
 __all__ = ["BenchEvent", "BenchPhysics", "BenchPhysicsError"]
 
 
+def _index(indices: np.ndarray) -> np.ndarray | slice:
+    """A slice when the indices are consecutive (cheaper per call than fancy indexing)."""
+    if np.array_equal(indices, np.arange(indices[0], indices[0] + indices.size)):
+        return slice(int(indices[0]), int(indices[0]) + indices.size)
+    return indices
+
+
 class BenchPhysicsError(InputError):
     """A bad argument to the bench (leg index, command shape, scale)."""
 
@@ -103,8 +110,9 @@ class BenchPhysics:
         self._hinge_qpos = np.array(
             [[m.joint(n).qposadr[0] for n in pair] for pair in names.LEG_BASE_HINGES]
         )
-        self._actuators = np.array([m.actuator(n).id for n in names.LEG_ACTUATORS])
-        self._act = np.array([m.actuator(n).actadr[0] for n in names.LEG_ACTUATORS])
+        self._actuator_ids = np.array([m.actuator(n).id for n in names.LEG_ACTUATORS])
+        self._actuators = _index(self._actuator_ids)
+        self._act = _index(np.array([m.actuator(n).actadr[0] for n in names.LEG_ACTUATORS]))
         self._platform = m.body(names.PLATFORM_BODY).id
         self._platform_qpos = m.joint(names.PLATFORM_FREEJOINT).qposadr[0]
         self._rod_end_sites = np.array([m.site(n).id for n in names.LEG_ROD_END_SITES])
@@ -245,7 +253,7 @@ class BenchPhysics:
         """Scale one servo's force law and force limit; 0 removes its force entirely."""
         leg = self._leg(leg)
         scale = require_non_negative("scale", scale, BenchPhysicsError)
-        a = self._actuators[leg]
+        a = self._actuator_ids[leg]
         self.model.actuator_gainprm[a] = self._nominal_gain[leg] * scale
         self.model.actuator_biasprm[a] = self._nominal_bias[leg] * scale
         self.model.actuator_forcerange[a] = self._nominal_forcerange[leg] * scale

@@ -93,8 +93,11 @@ class Scenario:
     def run(self, progress: bool = False) -> None:
         """Run every control period; call every hook's ``finish`` even on failure."""
         physics, hooks, nstep = self.physics, tuple(self.hooks), self.steps_per_control
-        before = [h.before_step for h in hooks]
-        after = [h.after_step for h in hooks]
+        # Hooks that keep a no-op default are skipped: each call costs microseconds.
+        before = [h.before_step for h in hooks
+                  if getattr(type(h), "before_step", None) is not Hook.before_step]
+        after = [h.after_step for h in hooks
+                 if getattr(type(h), "after_step", None) is not Hook.after_step]
         count = self.control_count
         tenth = max(1, count // 10)
         report = Progress("bench", count // tenth, enabled=progress)

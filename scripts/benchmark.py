@@ -172,6 +172,19 @@ def bench_verify() -> dict[str, float]:
 
     bare_s = timed(bare_native, repeat=3)
     python_s = timed(bare_python, repeat=2)
+
+    def cpu_s(func) -> float:
+        """Best CPU time of three calls: robust when other jobs load the cores."""
+        best = float("inf")
+        for _ in range(3):
+            start = time.process_time()
+            func()
+            best = min(best, time.process_time() - start)
+        return best
+
+    verify_cpu_s = cpu_s(lambda: verify_trajectory(physics.geometry, trajectory,
+                                                   physics=physics))
+    bare_cpu_s = cpu_s(bare_native)
     return {
         "bench_timestep_s": physics.timestep_s,
         "bench_simulated_s": simulated_s,
@@ -180,6 +193,9 @@ def bench_verify() -> dict[str, float]:
         "bench_verify_real_time_factor": simulated_s / verify_s,
         "bench_verify_overhead_ratio": verify_s / bare_s - 1.0,
         "bench_verify_with_rrd_real_time_factor": simulated_s / rrd_s,
+        "bench_verify_cpu_real_time_factor": simulated_s / verify_cpu_s,
+        "bench_bare_mj_step_cpu_real_time_factor": simulated_s / bare_cpu_s,
+        "bench_verify_cpu_overhead_ratio": verify_cpu_s / bare_cpu_s - 1.0,
         "bench_closure_violation_max_mm": 1e3 * result.summary["peaks"][
             "constraint_violation_m"],
         "bench_specific_force_correlation": float(result.summary["specific_force"][
