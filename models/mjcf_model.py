@@ -48,6 +48,7 @@ __all__ = [
     "build_model",
     "build_spec",
     "leg_neutral_lengths_m",
+    "leg_space_mass_matrix_kg",
     "leg_space_masses_kg",
     "servo_damping_n_s_m",
     "shipped_xml_path",
@@ -169,14 +170,13 @@ def _quat_z_to(direction: np.ndarray) -> np.ndarray:
     return quat
 
 
-def leg_space_masses_kg(geometry) -> np.ndarray:
-    """Modal masses (6,) of the payload seen from the legs at neutral [kg], ascending.
+def leg_space_mass_matrix_kg(geometry) -> np.ndarray:
+    """The payload's mass matrix seen from the legs at neutral, (6, 6) [kg].
 
-    The eigenvalues of ``J_w⁻ᵀ M J_w⁻¹``, with M the payload's spatial mass
-    matrix at the platform reference point (mass, centre of mass, inertia) and
-    J_w the twist Jacobian (:func:`models.kinematics.twist_jacobian`). The
-    largest is the platform mode the legs move least effectively (usually
-    pitch or roll): with leg stiffness kp its frequency is √(kp / m).
+    ``J_w⁻ᵀ M J_w⁻¹``, with M the payload's spatial mass matrix at the
+    platform reference point (mass, centre of mass, inertia; aviation base
+    axes) and J_w the twist Jacobian (:func:`models.kinematics.twist_jacobian`):
+    the payload's kinetic energy is ½ L̇ᵀ (J_w⁻ᵀ M J_w⁻¹) L̇.
     """
     from models.kinematics import twist_jacobian
 
@@ -186,7 +186,17 @@ def leg_space_masses_kg(geometry) -> np.ndarray:
     spatial = np.block([[m * np.eye(3), -m * cross],
                         [m * cross, geometry.inertia_matrix - m * cross @ cross]])
     inverse = np.linalg.inv(twist_jacobian(geometry, np.zeros(6))[0])
-    return np.linalg.eigvalsh(inverse.T @ spatial @ inverse)
+    return inverse.T @ spatial @ inverse
+
+
+def leg_space_masses_kg(geometry) -> np.ndarray:
+    """Modal masses (6,) of the payload seen from the legs at neutral [kg], ascending.
+
+    The eigenvalues of :func:`leg_space_mass_matrix_kg`. The largest is the
+    platform mode the legs move least effectively (usually pitch or roll):
+    with leg stiffness kp its frequency is √(kp / m).
+    """
+    return np.linalg.eigvalsh(leg_space_mass_matrix_kg(geometry))
 
 
 def servo_damping_n_s_m(geometry, settings: MjcfSettings) -> float:

@@ -16,8 +16,10 @@ from models.mjcf_model import (
     build_mjcf_xml,
     build_model,
     leg_neutral_lengths_m,
+    leg_space_mass_matrix_kg,
     shipped_xml_path,
 )
+from models.kinematics import twist_jacobian
 
 _OBJECTS = {
     "body": "nbody", "joint": "njnt", "geom": "ngeom", "site": "nsite", "actuator": "nu",
@@ -100,6 +102,28 @@ def test_neutral_keyframe_closes_every_loop(model: mujoco.MjModel, geometry) -> 
     tops = [model.site(n).id for n in names.LEG_PLATFORM_SITES]
     assert np.linalg.norm(data.site_xpos[rods] - data.site_xpos[tops], axis=1).max() < 1e-9
     assert_allclose(leg_neutral_lengths_m(geometry), geometry.neutral_leg_lengths_m, rtol=1e-12)
+
+
+def test_leg_space_mass_matrix_gives_mujocos_kinetic_energy(model, geometry) -> None:
+    # Independent of the frame algebra: MuJoCo's kinetic energy of the platform body
+    # (its compiled mass, CoM and inertia) for a twist, against ½ L̇ᵀ M_leg L̇.
+    rng = np.random.default_rng(3)
+    data = mujoco.MjData(model)
+    flags = model.opt.enableflags
+    model.opt.enableflags = flags | int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(names.NEUTRAL_KEYFRAME).id)
+    free = model.joint(names.PLATFORM_FREEJOINT).dofadr[0]
+    matrix = leg_space_mass_matrix_kg(geometry)
+    jacobian = twist_jacobian(geometry, np.zeros(6))[0]
+    for _ in range(5):
+        twist = rng.normal(size=6)                       # (v, ω), aviation base axes
+        data.qvel[:] = 0.0
+        # Free-joint velocity: world linear, body angular (body axes = world at neutral).
+        data.qvel[free:free + 6] = twist * np.tile([1.0, -1.0, -1.0], 2)
+        mujoco.mj_forward(model, data)
+        leg_rates = jacobian @ twist
+        assert data.energy[1] == pytest.approx(0.5 * leg_rates @ matrix @ leg_rates, rel=1e-9)
+    model.opt.enableflags = flags
 
 
 @pytest.mark.parametrize("name", SHIPPED_GEOMETRIES)
