@@ -1,7 +1,7 @@
 import control
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from washout.classical_washout import (
@@ -211,3 +211,18 @@ def test_step_rejects_bad_sample_and_overflow():
         washout.run(np.tile(REST, (3, 1)), np.full((3, 3), 1e308))
     with pytest.raises(WashoutInputError, match="dt_s must be > 0"):
         ClassicalWashout(CW2, 0.0)
+
+
+@settings(max_examples=25)
+@given(st.integers(0, 2**31 - 1), st.floats(0.001, 0.05), st.floats(0.0, 30.0))
+def test_bounded_input_gives_finite_output_property(seed, dt, scale):
+    """Any finite input (up to ±3 g, ±30 rad/s rates) gives finite output, step = run."""
+    rng = np.random.default_rng(seed)
+    f = REST + rng.uniform(-30, 30, (40, 3))
+    w = rng.uniform(-1, 1, (40, 3)) * scale
+    washout = ClassicalWashout(CW2, dt)
+    traj = washout.run(f, w)
+    assert np.all(np.isfinite(traj.pose)) and np.all(np.isfinite(traj.acceleration))
+    washout.reset()
+    last = [washout.step(fk, wk) for fk, wk in zip(f, w, strict=True)][-1]
+    np.testing.assert_array_equal(last[0], traj.pose[-1])

@@ -32,6 +32,8 @@ and streaming give identical results by construction.
 
 from __future__ import annotations
 
+import functools
+
 import control
 import numba
 import numpy as np
@@ -118,8 +120,9 @@ def _discrete_channel(transfer_functions, prewarp_rad_s: float, dt_s: float):
             np.asarray(discrete.C), np.asarray(discrete.D)[:, 0])
 
 
+@functools.lru_cache(maxsize=64)
 def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, np.ndarray]:
-    """Padded state-space arrays of the eight linear blocks, for the kernel.
+    """Padded state-space arrays of the eight linear blocks, for the kernel (read-only, cached).
 
     Blocks 0–2: translational x, y, z (outputs position, velocity, acceleration);
     3–5: rotational φ, θ, ψ (angle, rate); 6–7: tilt pitch, roll (low-pass output).
@@ -137,6 +140,8 @@ def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, n
         ad, bd, cd, dd = _discrete_channel(tfs, prewarp, dt_s)
         n, m = ad.shape[0], cd.shape[0]
         a[i, :n, :n], b[i, :n], c[i, :m, :n], d[i, :m] = ad, bd, cd, dd
+    for array in (a, b, c, d):
+        array.flags.writeable = False
     return {"A": a, "B": b, "C": c, "D": d}
 
 
