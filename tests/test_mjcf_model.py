@@ -9,6 +9,7 @@ from numpy.testing import assert_allclose
 
 from models import names
 from models.geometry import BASELINE_PATH, load_geometry
+from models.kinematics import twist_jacobian
 from models.mjcf_model import (
     SHIPPED_GEOMETRIES,
     MjcfError,
@@ -19,7 +20,6 @@ from models.mjcf_model import (
     leg_space_mass_matrix_kg,
     shipped_xml_path,
 )
-from models.kinematics import twist_jacobian
 
 _OBJECTS = {
     "body": "nbody", "joint": "njnt", "geom": "ngeom", "site": "nsite", "actuator": "nu",
