@@ -54,6 +54,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     tune.add_argument("--free", default=None, metavar="NAME,…",
                       help="tunable parameters (default omega_hp_rad_s,omega_lp_rad_s,"
                            "rotation_gain,tilt_gain)")
+    tune.add_argument("--bounds", default=None, metavar="NAME=LOW:HIGH,…",
+                      help="replace search bounds, e.g. omega_hp_rad_s=0.3:10")
     tune.add_argument("--write", metavar="DIR", default=None,
                       help="write the tuned sets per task (both axes) into DIR")
     tune.set_defaults(handler=_tune)
@@ -136,12 +138,13 @@ def _tune(args: argparse.Namespace) -> int:
     base = _load_params(args.params)
     free = DEFAULT_FREE if args.free is None else tuple(
         n.strip() for n in args.free.split(",") if n.strip())
+    bounds = _parse_bounds(args.bounds)
     meter = Progress("washout tune", len(axes) * len(tasks))
     results, merged = [], {}
     for task in tasks:
         params = base
         for axis in axes:
-            tuning = tune_washout(aircraft, axis, task, params=base, free=free)
+            tuning = tune_washout(aircraft, axis, task, params=base, free=free, bounds=bounds)
             results.append(tuning.to_dict())
             params = with_axis_values(params, axis, tuning.values)
             meter.advance(f"{axis} {task}: J/J_real = "
@@ -167,6 +170,29 @@ def _tune(args: argparse.Namespace) -> int:
             lines.append(f"wrote {out / name}")
     _print(args, results, "\n".join(lines))
     return 0
+
+
+def _parse_bounds(text: str | None) -> dict[str, tuple[float, float]]:
+    """``"name=low:high,…"`` → {name: (low, high)}, checked against TUNABLE_BOUNDS."""
+    from washout.washout_tuning import TUNABLE_BOUNDS, TuningError
+
+    bounds: dict[str, tuple[float, float]] = {}
+    for item in (text or "").split(","):
+        if not item.strip():
+            continue
+        name, _, interval = item.partition("=")
+        name = name.strip()
+        try:
+            low, high = (float(v) for v in interval.split(":"))
+        except ValueError:
+            raise TuningError(f"--bounds: '{item}' must be NAME=LOW:HIGH") from None
+        if name not in TUNABLE_BOUNDS:
+            raise TuningError(f"--bounds: unknown parameter '{name}' "
+                              f"(allowed: {', '.join(TUNABLE_BOUNDS)})")
+        if not (math.isfinite(low) and math.isfinite(high) and 0 < low < high):
+            raise TuningError(f"--bounds: {name} needs 0 < LOW < HIGH (got {low:g}:{high:g})")
+        bounds[name] = (low, high)
+    return bounds
 
 
 def _named(params, aircraft: str, task: str, base: str):
