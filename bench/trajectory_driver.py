@@ -89,6 +89,7 @@ class TrajectoryDriver(Hook):
                                                     self.control_period_s, axis=0)
         self.velocity_feedforward = bool(velocity_feedforward)
         self._targets: np.ndarray | None = None
+        self._rate = 1.0 / self.control_period_s
         self._period = 0
 
     @property
@@ -103,10 +104,11 @@ class TrajectoryDriver(Hook):
     def before_step(self, physics: BenchPhysics) -> None:
         if self._targets is None:
             lead = physics.servo_lag_s if self.velocity_feedforward else 0.0
-            self._targets = self.period_end_lengths_m + lead * self.period_end_rates_m_s
-        k = min(self._period, self._targets.shape[0] - 1)
-        physics.set_leg_velocity_commands((self._targets[k] - physics.actuator_setpoints_m())
-                                          / self.control_period_s)
+            targets = self.period_end_lengths_m + lead * self.period_end_rates_m_s
+            self._targets = targets * self._rate   # [m/s]: one subtraction per period
+        k = self._period if self._period < self._targets.shape[0] else -1
+        physics.set_leg_velocity_commands(self._targets[k]
+                                          - self._rate * physics.actuator_setpoints_m())
         self._period += 1
 
     def finish(self, physics: BenchPhysics, error: BaseException | None) -> None:

@@ -174,17 +174,16 @@ def bench_verify() -> dict[str, float]:
     python_s = timed(bare_python, repeat=2)
 
     def cpu_s(func) -> float:
-        """Best CPU time of three calls: robust when other jobs load the cores."""
-        best = float("inf")
-        for _ in range(3):
-            start = time.process_time()
-            func()
-            best = min(best, time.process_time() - start)
-        return best
+        start = time.process_time()
+        func()
+        return time.process_time() - start
 
-    verify_cpu_s = cpu_s(lambda: verify_trajectory(physics.geometry, trajectory,
-                                                   physics=physics))
-    bare_cpu_s = cpu_s(bare_native)
+    # CPU time, best of interleaved calls: robust when other jobs load the cores.
+    verify_cpu_s = bare_cpu_s = float("inf")
+    for _ in range(4):
+        verify_cpu_s = min(verify_cpu_s, cpu_s(lambda: verify_trajectory(
+            physics.geometry, trajectory, physics=physics)))
+        bare_cpu_s = min(bare_cpu_s, cpu_s(bare_native))
     return {
         "bench_timestep_s": physics.timestep_s,
         "bench_simulated_s": simulated_s,
