@@ -24,7 +24,8 @@ Choices (ours, documented):
   rolls the aircraft uncoordinated, g·sin φ reaches the tilt coordination and
   ω_n(Lp) matters, as the paper's Fig. 11 (roll disturbance task) shows.
 - Search: a coarse grid over (ω_n(Hp), ω_n(Lp)) at the start gains and at unit
-  gains, then bounded Nelder–Mead (scipy.optimize) in log-frequency.
+  gains, then bounded Nelder–Mead (scipy.optimize) in log-frequency from the
+  three best grid points.
 - Distance between two pilot frequency responses H_a, H_b:
   d = rms over 200 log-spaced ω in [0.1, 20] rad/s of |ln H_a − ln H_b|
   = sqrt(mean(ln²|H_a/H_b| + ∠²(H_a/H_b))), log-magnitude in nepers and phase
@@ -94,6 +95,7 @@ DISTANCE_OMEGA_RAD_S = np.logspace(-1.0, math.log10(20.0), 200)
 _LOG = ("omega_hp_rad_s", "omega_lp_rad_s")
 _TILT_ONLY = ("omega_lp_rad_s", "tilt_gain", "zeta_lp")
 _UNSTABLE = 1e6
+_STARTS = 3
 AXES = ("pitch", "roll")
 TASKS = ("disturbance", "maneuver")
 
@@ -214,7 +216,7 @@ def tune_washout(
     params: WashoutParameters | None = None,
     free: Sequence[str] = DEFAULT_FREE,
     simulation_delay_s: float = DEFAULT_SIMULATION_DELAY_S,
-    grid_points: int = 9,
+    grid_points: int = 13,
     bounds: Mapping[str, tuple[float, float]] | None = None,
 ) -> WashoutTuning:
     """Washout parameters of ``axis`` minimising J with the pilot weights fixed.
@@ -268,34 +270,39 @@ def tune_washout(
     start_values = axis_values(params, axis)
     cost_start = cost_of({})
     limits = [tuple(math.log(b) for b in box[n]) if n in _LOG else box[n] for n in free]
-    best_x, best_cost = None, math.inf
     grids = [np.linspace(*limits[i], grid_points) if n in _LOG else None
              for i, n in enumerate(free)]
+    log_axes = [i for i, g in enumerate(grids) if g is not None]
+    candidates = []
     for gains_at_one in (False, True):
         base = np.array([
             (math.log(start_values[n]) if n in _LOG else
              (box[n][1] if gains_at_one else start_values[n]))
             for n in free
         ])
-        log_axes = [i for i, g in enumerate(grids) if g is not None]
         for point in np.stack(np.meshgrid(*[grids[i] for i in log_axes]), -1).reshape(
                 -1, len(log_axes)):
             x = base.copy()
             x[log_axes] = point
-            cost = objective(x)
-            if cost < best_cost:
-                best_x, best_cost = x, cost
-    if best_cost >= _UNSTABLE:
+            candidates.append((objective(x), x))
+    candidates.sort(key=lambda item: item[0])
+    if candidates[0][0] >= _UNSTABLE:
         # With the simulation delay the real-flight pilot cannot be stabilised by any
         # washout in the box (e.g. a high visual gain): nothing to tune, keep the start.
         kept = {n: start_values[n] for n in free}
         return WashoutTuning(axis, task, params, kept, math.inf, cost_start, real.cost,
                              evaluations, stable=False)
-    x0 = np.clip(best_x, [b[0] for b in limits], [b[1] for b in limits])
-    for _ in range(2):  # one restart: Nelder–Mead's simplex can collapse early
-        result = optimize.minimize(objective, x0, method="Nelder-Mead", bounds=limits,
-                                   options={"xatol": 1e-3, "fatol": 1e-9, "maxiter": 600})
-        x0 = result.x
+    result = None
+    for start_cost, start in candidates[:_STARTS]:  # multi-start: J has several valleys
+        if start_cost >= _UNSTABLE:
+            break
+        x0 = np.clip(start, [b[0] for b in limits], [b[1] for b in limits])
+        for _ in range(2):  # one restart: Nelder–Mead's simplex can collapse early
+            trial = optimize.minimize(objective, x0, method="Nelder-Mead", bounds=limits,
+                                      options={"xatol": 1e-3, "fatol": 1e-9, "maxiter": 600})
+            x0 = trial.x
+        if result is None or trial.fun < result.fun:
+            result = trial
     values = to_values(result.x)
     tuned = with_axis_values(params, axis, values, name=f"{params.name} tuned ({axis} {task})")
     return WashoutTuning(axis, task, tuned, values, cost_of(values), cost_start, real.cost,
