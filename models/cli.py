@@ -214,6 +214,7 @@ def _optimize(args: argparse.Namespace) -> int:
         "command": command,
         "template_objective": start,
         "envelope": envelope_path,
+        "envelope_data": envelope.to_mapping(),
         "evaluations": result.evaluations,
         "time_s": result.time_s,
         "designs": designs,

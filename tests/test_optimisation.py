@@ -12,8 +12,9 @@ from models.optimisation import (
     layout_variables,
     optimise_geometry,
 )
-from models.workspace import workspace_objective
+from models.workspace import default_envelope_path, workspace_objective
 from washout.envelope import MotionEnvelope, load_envelope
+from washout.pose import POSE_DOFS
 
 OPTIMISED_SUMMARY = OPTIMISED_PATH.with_suffix(".summary.json")
 
@@ -76,17 +77,29 @@ def test_reduced_budget_optimisation_improves_on_the_start(baseline):
         assert np.linalg.norm((a - b) / (high - low)) >= 0.15
 
 
-def test_shipped_optimised_geometry_beats_baseline_by_30_percent(baseline, shipped_summary):
-    envelope = load_envelope(shipped_summary["envelope"])
+def _recorded_envelope(summary):
+    data = summary["envelope_data"]
+    return MotionEnvelope(**{name: tuple(data[name][dof] for dof in POSE_DOFS) for name in data})
+
+
+def test_shipped_optimised_geometry_reproduces_its_summary(baseline, shipped_summary):
+    # The envelope it was optimised for, as recorded when it was generated.
+    envelope = _recorded_envelope(shipped_summary)
     optimised = load_geometry(OPTIMISED_PATH)
-    start = workspace_objective(baseline, envelope).objective
     result = workspace_objective(optimised, envelope)
-    print(f"objective {start:.4f} -> {result.objective:.4f} ({result.objective / start - 1:+.1%})")
-    assert result.objective >= 1.30 * start
     assert result.objective == pytest.approx(shipped_summary["designs"][0]["objective"], rel=1e-9)
+    assert result.objective >= 1.30 * workspace_objective(baseline, envelope).objective
     assert optimised.stroke_m == pytest.approx(baseline.stroke_m, abs=1e-9)
     force, velocity = envelope_load_check(optimised, envelope, min(result.objective, 1.0))
     assert force <= 1.0 and velocity <= 1.0
+
+
+def test_shipped_optimised_geometry_beats_baseline_by_30_percent(baseline):
+    envelope = load_envelope(default_envelope_path())
+    start = workspace_objective(baseline, envelope).objective
+    result = workspace_objective(load_geometry(OPTIMISED_PATH), envelope)
+    print(f"objective {start:.4f} -> {result.objective:.4f} ({result.objective / start - 1:+.1%})")
+    assert result.objective >= 1.30 * start
 
 
 def test_stroke_auto_finds_a_shorter_stroke_that_contains_a_small_envelope(baseline):
