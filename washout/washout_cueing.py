@@ -11,8 +11,11 @@ Adjustment").
   kf,x·LP(s). So θ_sim/θ = kω·HP(s) + kf,x·LP(s).
 - Roll: in a coordinated maneuver the lateral specific force is zero, so the
   simulator roll angle comes from the high-pass rotation filter alone,
-  φ_sim/φ = kω·HP(s) (paper, same section). The tilt low-pass therefore has no
-  influence on the roll loop here.
+  φ_sim/φ = kω·HP(s) (paper, same section): the default. With
+  ``roll_tilt_coordination=True`` (uncoordinated roll, e.g. a gust upset in the
+  disturbance task, where f_y = −g sin φ reaches the tilt coordination; the
+  paper's Fig. 11 maps the roll disturbance task over ω_n(Lp)) the response is
+  kω·HP(s) + kf,y·LP(s).
 
 The tilt-rate limiter, the arcsin and the Euler-rate transformation are
 nonlinear and left out: small-signal analysis, as in the paper.
@@ -45,6 +48,8 @@ class WashoutCueing:
     params : WashoutParameters
     simulation_delay_s : float
         Lumped simulation delay [s], in [0, 1]; default 0.070 s (paper).
+    roll_tilt_coordination : bool
+        False: coordinated roll, high-pass only; True: the roll tilt path acts too.
     """
 
     params: WashoutParameters
