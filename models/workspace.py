@@ -375,6 +375,17 @@ def envelope_directions(count: int = 1024, seed: int = 0) -> np.ndarray:
     return directions
 
 
+_MIRROR = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+
+
+def _fold(rays: np.ndarray) -> np.ndarray:
+    """Map each ray to the mirror-image pair member with y ≥ 0 (then φ ≥ 0, then ψ ≥ 0)."""
+    lateral = rays[:, [1, 3, 5]]
+    first = np.argmax(lateral != 0.0, axis=1)
+    flip = lateral[np.arange(len(rays)), first] < 0.0
+    return np.where(flip[:, None], rays * _MIRROR, rays)
+
+
 def _distinct_rays(rays: np.ndarray, lo: np.ndarray, count: int, separation: float) -> np.ndarray:
     """Indices of up to ``count`` most limiting rays, at least ``separation`` apart."""
     chosen: list[int] = []
@@ -440,6 +451,8 @@ def workspace_objective(
     refine_iterations : int
         Rounds of local random search around the 8 most limiting rays that
         are at least 0.15 apart (several basins of the minimum).
+        For a geometry symmetric about the X–Z plane half as many rays are
+        used, folded onto one side: mirror-image rays have the same boundary.
     k_max : float
         Largest scale searched; the result is capped there.
     seed : int
@@ -452,7 +465,12 @@ def workspace_objective(
     if centre_margins.min() < 0.0:
         bound, leg, _ = limiting_bound(centre_margins)
         return ObjectiveResult(0.0, bound, leg, (0.0,) * 6, tuple(centre))
-    rays = np.array(envelope_directions(directions, seed))
+    # A geometry symmetric about the X–Z plane, in an envelope centred in y, φ, ψ, has
+    # the same boundary along s and its mirror image: half the rays cover the sphere.
+    symmetric = geometry.mirror_legs() is not None
+    rays = np.array(envelope_directions(directions // 2 if symmetric else directions, seed))
+    if symmetric:
+        rays = _fold(rays)
     lo, hi = _ray_boundaries(centre, axes, rays, k_max, k_max, *arguments, MARCH_STEPS,
                              RESOLUTION)
     rng = np.random.default_rng(seed)
@@ -464,7 +482,7 @@ def workspace_objective(
         candidates = rays[order].repeat(scales.size, axis=0)
         candidates += rng.normal(size=candidates.shape) * np.tile(scales, (order.size, 1))
         candidates /= np.linalg.norm(candidates, axis=1, keepdims=True)
-        rays = np.vstack([rays[order], candidates])
+        rays = np.vstack([rays[order], _fold(candidates) if symmetric else candidates])
         bound = float(np.min(hi))
         lo, hi = _ray_boundaries(centre, axes, rays, k_max, bound * (1 + RESOLUTION),
                                  *arguments, MARCH_STEPS, RESOLUTION)
