@@ -66,12 +66,17 @@ def hexapod_kinematics_workspace_optimisation() -> dict[str, float]:
     ik_s = timed(lambda: inverse_kinematics(geometry, poses), repeat=5)
     workspace_objective(geometry, envelope)  # compile the numba kernels
     objective_s = timed(lambda: workspace_objective(geometry, envelope), repeat=10)
+    cpu_start = time.process_time()
+    for _ in range(10):
+        workspace_objective(geometry, envelope)
+    objective_cpu_s = (time.process_time() - cpu_start) / 10
     search_s = timed(lambda: workspace_objective(geometry, envelope, directions=768,
                                                  refine_iterations=1), repeat=10)
     result = optimise_geometry(geometry, envelope, max_iterations=10, population_size=10)
     return {
         "hexapod_ik_poses_per_s": len(poses) / ik_s,
         "hexapod_objective_eval_ms": 1e3 * objective_s,
+        "hexapod_objective_eval_cpu_ms": 1e3 * objective_cpu_s,
         "hexapod_objective_search_eval_ms": 1e3 * search_s,
         "hexapod_optimise_10_generations_s": result.time_s,
         "hexapod_optimise_evaluations_per_s": result.evaluations / result.time_s,
