@@ -16,6 +16,7 @@ from models.kinematics import (
     platform_rotation,
     static_leg_forces,
 )
+from models.workspace import feasible
 
 SCALE = np.array([0.05, 0.05, 0.04, 0.08, 0.08, 0.08])  # m, rad: well inside the stroke
 
@@ -55,8 +56,11 @@ def test_neutral_pose_heave_and_pitch_directions(baseline):
     assert lengths[1, 0] > neutral[0] and lengths[1, 2] < neutral[2]
 
 
-def test_forward_kinematics_round_trip_10000_poses(baseline):
-    poses = _random_poses(10_000, seed=1)
+def test_forward_kinematics_round_trip_10000_feasible_poses(baseline):
+    # Random poses over the whole workspace, keeping the first 10,000 feasible ones.
+    candidates = _random_poses(20_000, seed=1, scale=np.array([0.08, 0.08, 0.06, 0.12, 0.12, 0.12]))
+    poses = candidates[feasible(baseline, candidates)][:10_000]
+    assert len(poses) == 10_000
     result = forward_kinematics(baseline, inverse_kinematics(baseline, poses))
     assert result.converged.all()
     np.testing.assert_allclose(result.poses, poses, atol=1e-9, rtol=0)
