@@ -18,8 +18,9 @@ Stages, in the order of Fig. 1, each calling the stage library that owns it:
    measured motion system in the loop and the check repeats.
 
 Each stage runs through :class:`bench.stage_cache.StageCache`, keyed by its
-configuration slice and the digests of its upstream results, so a rerun with
-one setting changed recomputes only what depends on it. A stage whose library
+configuration slice, the digests of its upstream results and the digest of
+cuebench's code (:func:`code_digest`), so a rerun with one setting changed
+recomputes only what depends on it, and a code change recomputes everything. A stage whose library
 is missing is reported as "not available" (and so is everything downstream); a
 stage that raises is reported as "failed" with its error (``input_error`` true
 for an :class:`pilot.InputError`, such as a flight that departs), and the report
@@ -46,7 +47,7 @@ from pilot.parameter_files import parameters_to_mapping
 from pilot.progress import Progress
 from pilot.validation import InputError
 
-__all__ = ["STAGE_NAMES", "StageUnavailable", "run_design"]
+__all__ = ["STAGE_NAMES", "StageUnavailable", "code_digest", "run_design"]
 
 
 class StageUnavailable(Exception):
@@ -396,28 +397,43 @@ def _deliverable(context: _Context) -> tuple[dict[str, Any], float]:
     """The simulator trajectories the optimised base is driven with, and their scale.
 
     With ``bench.scale_to_workspace`` and an objective k < 1, every trajectory is
-    scaled about the envelope centre by 0.95·k (poses, rates and accelerations
-    alike, so it stays consistent): inside the base's workspace with a margin.
+    scaled about the neutral pose (poses, rates and accelerations alike, so it stays
+    consistent) by the largest factor ≤ 1 with which a healthy base follows every
+    trajectory without a trip (:func:`bench.campaign._followable`: legs inside the
+    stroke and velocity envelope less the safety margins), found by bisection.
     """
     import numpy as np
 
+    from bench.campaign import CampaignSettings, _followable
+    from models.geometry import load_geometry
+    from models.kinematics import inverse_kinematics, leg_velocities
     from washout.simulator_trajectory import SimulatorTrajectory
 
-    stage, hexapod = context.upstream["trajectories"], context.upstream["hexapod"].data
+    stage, hexapod = context.upstream["trajectories"], context.upstream["hexapod"]
     names = [row["maneuver"] for row in stage.data["trajectories"]]
-    scale = 1.0
-    if context.config.bench.scale_to_workspace and hexapod["objective"] < 1.0:
-        scale = 0.95 * hexapod["objective"]
-    center = np.asarray(hexapod["envelope_center"])
-    trajectories = {}
-    for name, trajectory in zip(names, _trajectories(stage), strict=True):
-        if scale != 1.0:
-            trajectory = SimulatorTrajectory(
-                trajectory.t_s, center + scale * (trajectory.pose - center),
-                scale * trajectory.velocity, scale * trajectory.acceleration,
-            )
-        trajectories[name] = trajectory
-    return trajectories, scale
+    originals = dict(zip(names, _trajectories(stage), strict=True))
+    if not context.config.bench.scale_to_workspace or hexapod.data["objective"] >= 1.0:
+        return originals, 1.0
+    geometry = load_geometry(hexapod.path("geometry.json"))
+    settings = CampaignSettings(safety=context.config.faults.safety)
+    poses = np.vstack([t.pose for t in originals.values()])
+    rates = np.vstack([t.velocity for t in originals.values()])
+
+    def inside(scale: float) -> bool:
+        lengths = inverse_kinematics(geometry, scale * poses)
+        speeds = leg_velocities(geometry, scale * poses, scale * rates)
+        return _followable(lengths, speeds, geometry, settings)
+
+    low, high = 0.0, 1.0
+    if inside(high):
+        return originals, 1.0
+    for _ in range(30):
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if inside(middle) else (low, middle)
+    return {
+        name: SimulatorTrajectory(t.t_s, low * t.pose, low * t.velocity, low * t.acceleration)
+        for name, t in originals.items()
+    }, low
 
 
 def _verification_stage(context: _Context, directory: Path) -> dict[str, Any]:
@@ -561,6 +577,11 @@ def _fault_inputs(config: DesignConfig) -> dict[str, Any]:
             "scale_to_workspace": config.bench.scale_to_workspace}
 
 
+def _verification_inputs(config: DesignConfig) -> dict[str, Any]:
+    return {"bench": parameters_to_mapping(config.bench),
+            "safety": parameters_to_mapping(config.faults.safety)}
+
+
 def _faults_stage(context: _Context, directory: Path) -> dict[str, Any]:
     """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss).
 
@@ -613,7 +634,8 @@ STAGES: tuple[_Stage, ...] = (
     _Stage("trajectories", ("flights", "washout"), lambda config: None, _trajectories_stage),
     _Stage("envelope", ("trajectories",), lambda config: None, _envelope_stage),
     _Stage("hexapod", ("envelope",), _sections("hexapod"), _hexapod_stage),
-    _Stage("verification", ("hexapod", "trajectories"), _sections("bench"), _verification_stage),
+    _Stage("verification", ("hexapod", "trajectories"), _verification_inputs,
+           _verification_stage),
     _Stage("faults", ("hexapod", "trajectories"), _fault_inputs, _faults_stage),
     _Stage("feedback", ("washout", "hexapod"),
            _sections("aircraft", "washout", "bench", "feedback"), _feedback_stage),
@@ -669,6 +691,21 @@ def _assemble(
     return results
 
 
+def code_digest() -> str:
+    """SHA-256 of cuebench's own source and data files: part of every stage key, so
+    results computed by other code are never reused."""
+    import hashlib
+
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for package in ("pilot", "washout", "models", "bench"):
+        for path in sorted((root / package).rglob("*")):
+            if path.is_file() and path.suffix in (".py", ".toml", ".json", ".xml"):
+                digest.update(path.relative_to(root).as_posix().encode())
+                digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def run_design(
     config: DesignConfig,
     out_dir: str | os.PathLike[str],
@@ -701,6 +738,7 @@ def run_design(
     done: dict[str, StageResult] = {}
     rows: list[dict[str, Any]] = []
     (out / "errors.log").unlink(missing_ok=True)
+    code = code_digest()
     for stage in stages:
         missing = [name for name in stage.upstream if name not in done]
         row: dict[str, Any] = {"name": stage.name, "status": NOT_AVAILABLE, "seconds": None}
@@ -713,7 +751,7 @@ def run_design(
             try:
                 result = cache.run(
                     stage.name,
-                    stage.inputs(config),
+                    {"code": code, "config": stage.inputs(config)},
                     lambda directory, stage=stage, context=context: stage.compute(
                         context, directory
                     ),

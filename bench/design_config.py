@@ -180,8 +180,10 @@ class BenchSettings:
     scale_to_workspace : bool
         True: when the optimised base holds only k < 1 times the envelope, the
         verification runs and the fault campaign drive it with the trajectories
-        scaled about the envelope centre by 0.95·k (the motion it can deliver);
-        False: the trajectories as they are (legs then hit their stops).
+        scaled about the neutral pose by the largest factor with which the healthy
+        base follows them inside its stroke and velocity envelope less the safety
+        margins of ``faults.safety`` (the motion it can deliver); False: the
+        trajectories as they are (legs then hit their stops).
     """
 
     verify_duration_s: float = 30.0

@@ -1,0 +1,92 @@
+"""The whole integrated design, end to end, on reduced configurations."""
+
+import json
+import math
+
+import pytest
+
+from bench.cli import main
+from bench.design_config import DATA_DIR, load_design_config, quick_config
+from bench.report import report_references
+from pilot.parameter_files import parameters_to_mapping
+from washout.pose import POSE_DOFS
+
+STAGES = ("pilot", "washout", "flights", "trajectories", "envelope", "hexapod", "verification",
+          "faults", "feedback")
+
+
+@pytest.fixture(scope="module")
+def wright_flyer(tmp_path_factory):
+    out = tmp_path_factory.mktemp("wright_flyer")
+    status = main(["design", "--quick", "-o", str(out / "design"), "--quiet"])
+    return status, out / "design"
+
+
+def test_every_stage_runs_and_results_hold_every_number(wright_flyer):
+    status, out = wright_flyer
+    results = json.loads((out / "results.json").read_text())
+    assert [row["name"] for row in results["stages"]] == list(STAGES)
+    assert {row["name"]: row["status"] for row in results["stages"]} == dict.fromkeys(
+        STAGES, "computed"
+    ), results["stages"]
+    assert status == 0
+    # Table 1: eight real-flight rows next to the paper, and the simulator rows.
+    real = [row for row in results["table1"] if row["feedback"] in ("visual", "visual-motion")]
+    assert len(real) == 8 and all(row["paper"] for row in real)
+    # Table 2: a semi-axis per DOF next to the paper's.
+    envelope = results["envelope"]
+    assert set(envelope["semi_axes"]) == set(POSE_DOFS) == set(envelope["paper"])
+    assert all(value > 0 for value in envelope["semi_axes"].values())
+    # The hexapod stage reports both objectives; the optimiser starts from the baseline.
+    hexapod = results["hexapod"]
+    assert hexapod["optimised_objective"] >= hexapod["baseline_objective"] > 0
+    assert hexapod["stroke_m"] == pytest.approx(0.2)
+    flights = [row["maneuver"] for row in results["flights"]]
+    assert len(flights) == 2 and all(row["duration_s"] <= 8.0 for row in results["flights"])
+    assert [row["flight"] for row in results["verification"]] == flights
+    assert len(results["faults"]) == 2  # runaway on leg 1 at the two phases, guarded
+    feedback = results["feedback"]
+    assert feedback["iterations_run"] == 1 and len(feedback["iterations"][0]["rows"]) == 4
+    assert isinstance(feedback["holds"], bool)
+    omct = feedback["iterations"][0]["omct"]["tests"]["pitch-pitch"]
+    # At 1 rad/s the bench follows the washout: the motion system is near unity.
+    assert omct["chain"]["gain"][0] == pytest.approx(omct["filter"]["gain"][0], rel=0.05)
+
+
+def test_every_image_and_link_of_the_report_resolves(wright_flyer):
+    _, out = wright_flyer
+    targets = report_references(out / "index.html")
+    images = [t for t in targets if t.endswith(".png")]
+    recordings = [t for t in targets if t.endswith(".rrd")]
+    assert len(images) >= 5 and len(recordings) >= 3
+    for target in targets:
+        assert (out / target).is_file(), target
+
+
+def test_rerun_is_cached_and_one_setting_redoes_only_its_dependants(wright_flyer, tmp_path):
+    _, out = wright_flyer
+    mapping = parameters_to_mapping(quick_config(load_design_config()))
+    mapping["faults"]["legs"] = [4]
+    changed = tmp_path / "changed.json"
+    changed.write_text(json.dumps(mapping))
+    assert main(["design", "--config", str(changed), "-o", str(out), "--quiet"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    status = {row["name"]: row["status"] for row in results["stages"]}
+    assert status.pop("faults") == "computed"
+    assert set(status.values()) == {"cached"}
+
+
+def test_second_aircraft_runs_end_to_end(tmp_path):
+    config = quick_config(load_design_config(DATA_DIR / "c172p_design.toml"), ("bank_and_turn",))
+    config_file = tmp_path / "c172p.json"
+    config_file.write_text(json.dumps(parameters_to_mapping(config)))
+    status = main(["design", "--config", str(config_file), "-o", str(tmp_path / "out"), "--quiet"])
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert {row["name"]: row["status"] for row in results["stages"]} == dict.fromkeys(
+        STAGES, "computed"
+    ), results["stages"]
+    assert status == 0
+    assert results["aircraft"] == "c172p"
+    assert all(row["paper"] is None for row in results["table1"])  # no published values
+    assert results["envelope"]["paper"] is None
+    assert all(math.isfinite(v) for v in results["envelope"]["semi_axes"].values())
