@@ -182,6 +182,17 @@ def _mapping_table(mapping: Mapping[str, Any]) -> str:
     return _table(["quantity", "value"], rows)
 
 
+def _hexapod_summary(hexapod: Mapping[str, Any]) -> dict[str, Any]:
+    """The hexapod figures for the page: limiting bounds in words, designs left to JSON."""
+    summary = {}
+    for key, value in hexapod.items():
+        if isinstance(value, Mapping) and "bound" in value:
+            value = f"{value['bound']} (leg {value.get('leg')})"
+        if not isinstance(value, list):
+            summary[key] = value
+    return summary
+
+
 def _figures(figures: Sequence[Mapping[str, str]]) -> str:
     parts = []
     for figure in figures:
@@ -244,8 +255,8 @@ def _render_html(results: Mapping[str, Any]) -> str:
         _section("Fig. 12: simulator trajectories", _figures(by_group.get("envelope", []))),
         _section(
             "Fig. 13: hexapod optimisation",
-            (_mapping_table(results["hexapod"]) if results.get("hexapod") else "")
-            + _figures(by_group.get("hexapod", [])),
+            (_mapping_table(_hexapod_summary(results["hexapod"])) if results.get("hexapod")
+             else "") + _figures(by_group.get("hexapod", [])),
         ),
         _section(
             "Verification runs on the MuJoCo bench",
