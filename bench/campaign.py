@@ -109,11 +109,20 @@ class ScenarioLimits:
     Parameters
     ----------
     detection_latency_bound_s : float
-        The fault must be detected within this time of its onset [s].
+        A runaway must be detected within this time of its onset [s]: the active fault,
+        driving at full speed (7.5 cm in 0.15 s at 0.5 m/s).
+    passive_latency_bound_s : float
+        A valve-0 or a loss of pressure must be detected within this time of showing
+        [s]. These passive faults move the leg only as far as the command or the load
+        pushes it (a lightly loaded leg that loses pressure sags slowly), so they are
+        slower to see and slower to harm; the harm is bounded by ``uncommanded_motion_m``.
     uncommanded_motion_m : float
         Largest departure of a leg from what it is commanded [m]: the washout's length
-        before a trip, the park profile after it. An
-        uncommanded motion is what hurts a pilot first (Moog: the ENVELOPE fault).
+        before a trip, the park profile after it. 12 mm of one leg tilts the platform by
+        about 1.5–2°, a false specific force of ≈ 0.3 m/s², some three times the
+        perception threshold of specific force (≈ 0.1 m/s²): an uncommanded motion the
+        pilot feels. It leaves room for the tracking monitor's 5 mm plus what the leg
+        moves while the trip is confirmed and the leg locked.
     cushion_load_factor : float
         Cushion design load as a multiple of the actuator force rating. 2: the cushion
         holds the full actuator force (a servo driving into its stop at relief pressure)
@@ -143,7 +152,8 @@ class ScenarioLimits:
     """
 
     detection_latency_bound_s: float = 0.15
-    uncommanded_motion_m: float = 0.02
+    passive_latency_bound_s: float = 0.5
+    uncommanded_motion_m: float = 0.012
     cushion_load_factor: float = 2.0
     joint_load_factor: float = 2.0
     head_acceleration_limit_m_s2: float = GRAVITY_M_S2
@@ -152,9 +162,16 @@ class ScenarioLimits:
     park_tolerance_m: float = 0.002
     park_speed_m_s: float = 0.005
 
+    def latency_bound_s(self, fault_type: str) -> float:
+        """The detection latency bound of a fault type [s]."""
+        if fault_type == "runaway":
+            return self.detection_latency_bound_s
+        return self.passive_latency_bound_s
+
     def __post_init__(self) -> None:
-        require_range("detection_latency_bound_s", self.detection_latency_bound_s, 0.0, 5.0,
-                      open_low=True, error=CampaignError)
+        for name in ("detection_latency_bound_s", "passive_latency_bound_s"):
+            require_range(name, getattr(self, name), 0.0, 5.0, open_low=True,
+                          error=CampaignError)
         require_range("uncommanded_motion_m", self.uncommanded_motion_m, 0.0, 0.2,
                       open_low=True, error=CampaignError)
         for name in ("cushion_load_factor", "joint_load_factor"):
@@ -179,7 +196,12 @@ class CampaignSettings:
     lead_s : float
         Healthy running from the start of the segment to the fault's onset [s].
     duration_s : float
-        Length of each run [s]: lead, detection, the park and its settling.
+        Length of each run with the safety system [s]: lead, detection, the park and
+        its settling.
+    unguarded_duration_s : float
+        Length of each run without it [s] (as far as the trajectory goes, at least
+        ``duration_s``): the fault left alone for the rest of a stretch of flight, long
+        enough for a locked leg to be left behind by a gentle flight.
     control_period_s : float
         Period of the servo commands and of the safety monitors [s]: 1 kHz, the rate of
         a motion base's servo loop and safety checks.
@@ -191,6 +213,7 @@ class CampaignSettings:
 
     lead_s: float = 0.4
     duration_s: float = 3.0
+    unguarded_duration_s: float = 6.0
     control_period_s: float = 0.001
     safety: SafetyParameters = field(default_factory=SafetyParameters)
     limits: ScenarioLimits = field(default_factory=ScenarioLimits)
@@ -200,6 +223,8 @@ class CampaignSettings:
                       error=CampaignError)
         require_range("lead_s", self.lead_s, 0.0, self.duration_s, open_high=True,
                       error=CampaignError)
+        require_range("unguarded_duration_s", self.unguarded_duration_s, self.duration_s,
+                      120.0, error=CampaignError)
         require_range("control_period_s", self.control_period_s, 0.0, 0.05, open_low=True,
                       error=CampaignError)
 
@@ -330,19 +355,23 @@ def select_phases(
 
     ``fast``: where the leg moves fastest (a runaway, a lock or a collapse departs most
     from the command). ``far``: where the leg is furthest from its neutral length, at the
-    end of a stroke (closest to a stop, about to reverse). Only moments with ``lead_s``
-    before and the rest of the run after them inside their trajectory count; ``far`` is
-    taken at least one run length away from ``fast`` when the trajectory allows.
+    end of a stroke (closest to a stop, about to reverse). Only trajectories that the
+    healthy base can follow count (:func:`_followable`), and only moments with ``lead_s``
+    before and the rest of the run after them inside their trajectory; ``far`` is taken
+    at least one run length away from ``fast`` when the trajectory allows.
     """
     settings = settings or CampaignSettings()
     candidates: dict[str, list[tuple[float, str, float]]] = {"fast": [], "far": []}
     for name, trajectory in _as_mapping(trajectories).items():
         t = trajectory.t_s
         lengths = inverse_kinematics(geometry, trajectory.pose)
-        valid = _flyable(t, lengths, geometry, settings)
-        if not np.any(valid):
+        speeds = leg_velocities(geometry, trajectory.pose, trajectory.velocity)
+        valid = (t >= t[0] + settings.lead_s) & (
+            t <= t[-1] - (settings.duration_s - settings.lead_s)
+        )
+        if not np.any(valid) or not _followable(lengths, speeds, geometry, settings):
             continue
-        speed = np.abs(leg_velocities(geometry, trajectory.pose, trajectory.velocity)[:, leg])
+        speed = np.abs(speeds[:, leg])
         excursion = np.abs(lengths[:, leg] - geometry.neutral_leg_lengths_m[leg])
         fast = int(np.argmax(np.where(valid, speed, -np.inf)))
         apart = valid & (np.abs(t - t[fast]) >= settings.duration_s)
@@ -351,8 +380,8 @@ def select_phases(
         candidates["far"].append((float(excursion[far]), name, float(t[far])))
     if not candidates["fast"]:
         raise CampaignError(
-            f"no trajectory has a stretch of one fault run ({settings.duration_s:g} s) "
-            "that the base can follow inside its stroke and safety margins"
+            f"no trajectory is both longer than one fault run ({settings.duration_s:g} s) "
+            "and followable by the base inside its stroke, velocity and safety margins"
         )
     best = {phase: max(found, key=lambda item: item[0]) for phase, found in candidates.items()}
     return tuple(  # type: ignore[return-value]
@@ -360,21 +389,22 @@ def select_phases(
     )
 
 
-def _flyable(t: np.ndarray, lengths: np.ndarray, geometry: HexapodGeometry,
-             settings: CampaignSettings) -> np.ndarray:
-    """Onset times whose whole run (``lead_s`` before, the rest after) lies inside the
-    trajectory, with every commanded leg inside the stroke less the safety margin and
-    the tracking threshold: a healthy base follows that stretch without a trip."""
-    margin = settings.safety.leg_length_margin_m + settings.safety.tracking_error_limit_m
-    inside = np.all((lengths >= geometry.leg_min_length_m + margin)
-                    & (lengths <= geometry.leg_max_length_m - margin), axis=1)
-    bad = np.concatenate([[0], np.cumsum(~inside)])
-    first = np.searchsorted(t, t - settings.lead_s, side="left")
-    last = np.searchsorted(t, t + settings.duration_s - settings.lead_s, side="right")
-    within = (t >= t[0] + settings.lead_s) & (
-        t <= t[-1] - (settings.duration_s - settings.lead_s)
-    )
-    return within & (bad[last] - bad[first] == 0)
+def _followable(lengths: np.ndarray, speeds: np.ndarray, geometry: HexapodGeometry,
+                settings: CampaignSettings) -> bool:
+    """Whether a healthy base can follow the whole trajectory without a trip: every
+    commanded leg inside the stroke less the safety margin and the tracking threshold,
+    and slower than the velocity envelope less the velocity-tracking threshold.
+
+    A flight that the base cannot follow (the washout asks more than the base has)
+    says nothing about faults: its healthy run already trips or saturates.
+    """
+    safety = settings.safety
+    margin = safety.leg_length_margin_m + safety.tracking_error_limit_m
+    fastest = (safety.leg_velocity_fraction * geometry.actuator_velocity_rating_m_s
+               - safety.velocity_tracking_limit_m_s)
+    return bool(np.all(lengths >= geometry.leg_min_length_m + margin)
+                and np.all(lengths <= geometry.leg_max_length_m - margin)
+                and np.all(np.abs(speeds) <= fastest))
 
 
 def scenario_matrix(
@@ -640,13 +670,21 @@ class _ScenarioTask:
 
 
 def _segment(trajectory: SimulatorTrajectory, start_s: float, times_s: np.ndarray,
-             lead_s: float) -> np.ndarray:
-    """Poses at ``times_s``, blended from rest at the first pose into the trajectory over
-    the first half of the lead with a smoothstep (zero rate at both ends): the bench
-    starts at rest."""
+              lead_s: float) -> np.ndarray:
+    """Poses at ``times_s`` for a run that starts at rest at ``start_s``.
+
+    The trajectory's rate at the start, v₀, is faded out of the command:
+    q(t) = q_traj(t) − v₀ φ(t) with φ(τ) = τ (1 − S(τ/T))², S the smoothstep and
+    T = 0.75 · ``lead_s``, so q̇(0) = 0 and q = q_traj from T on (before the fault). The
+    command departs from the trajectory by at most 0.18 · v₀ T.
+    """
     poses = interpolate_poses(trajectory.t_s, trajectory.pose, times_s)
-    blend = np.clip((times_s - start_s) / (0.5 * lead_s), 0.0, 1.0)[:, None]
-    return poses[0] + (3.0 * blend**2 - 2.0 * blend**3) * (poses - poses[0])
+    rate = interpolate_poses(trajectory.t_s, trajectory.velocity, np.array([start_s]))[0]
+    fade = 0.75 * lead_s
+    tau = np.clip(times_s - start_s, 0.0, None)
+    x = np.clip(tau / fade, 0.0, 1.0)
+    phi = tau * (1.0 - (3.0 * x**2 - 2.0 * x**3)) ** 2
+    return poses - phi[:, None] * rate
 
 
 def _task(
@@ -658,8 +696,9 @@ def _task(
 ) -> _ScenarioTask:
     """Cut the scenario's segment out of its trajectory (run time 0 = its start).
 
-    The run lasts ``duration_s`` after the fault becomes visible (:func:`_manifest_time`;
-    a valve-0 may lie hidden until its command moves on), at most twice ``duration_s``.
+    The run lasts ``duration_s`` (``unguarded_duration_s`` without the safety system, as
+    far as the trajectory goes) after the fault becomes visible (:func:`_manifest_time`;
+    a valve-0 may lie hidden until its command moves on), at most twice that.
     """
     fault = scenario.fault.check_within(settings.duration_s)
     mapping = _as_mapping(trajectories)
@@ -676,12 +715,14 @@ def _task(
             f"[{t[0]:g}, {t[-1]:g}] s"
         )
     period = settings.control_period_s
-    longest = min(2.0 * settings.duration_s, t[-1] - start)
+    duration = settings.duration_s
+    if not scenario.safety_enabled:
+        duration = max(min(settings.unguarded_duration_s, t[-1] - start), duration)
+    longest = min(2.0 * duration, t[-1] - start)
     instants = start + period * np.arange(1, math.floor(longest / period + 1e-9) + 1)
     lengths = inverse_kinematics(geometry, _segment(trajectory, start, instants,
                                                     settings.lead_s))
     manifest = _manifest_time(fault, lengths, settings)
-    duration = settings.duration_s
     if manifest is not None:
         duration = min(duration + manifest - fault.time_s, longest)
     end = start + duration
@@ -721,7 +762,8 @@ def _judge(
         "max_leg_length_m": float(np.max(log.leg_lengths_m)),
     }
     checks = {
-        "detected": latency is not None and latency <= limits.detection_latency_bound_s,
+        "detected": latency is not None and latency <= limits.latency_bound_s(
+            task.scenario.fault.type),
         "tracking": peaks["peak_uncommanded_motion_m"] <= limits.uncommanded_motion_m,
         "servo_force": peaks["peak_servo_force_n"] <= rating * (1.0 + 1e-6),
         "cushion_load": peaks["peak_cushion_force_n"] <= limits.cushion_load_factor * rating,

@@ -74,11 +74,13 @@ class SafetyParameters:
     Parameters
     ----------
     tracking_error_limit_m : float
-        Trip when |commanded − measured leg length| exceeds this [m]. It must sit
-        above the healthy servo's tracking error on the flight trajectories.
+        Trip when |commanded − measured leg length| exceeds this [m]. 5 mm: three times
+        the healthy servo's largest tracking error on the Wright Flyer flights that the
+        optimised base can follow (1.7 mm).
     velocity_tracking_limit_m_s : float
-        Trip when |commanded − measured leg velocity| exceeds this [m/s]; above the
-        healthy servo's velocity lag (its time constant times the leg acceleration).
+        Trip when |commanded − measured leg velocity| exceeds this [m/s]. 0.04 m/s:
+        over three times the healthy servo's largest velocity error on those flights
+        (0.011 m/s).
     leg_length_margin_m : float
         Trip when a leg comes closer than this to either end of its stroke [m].
     leg_velocity_fraction : float
@@ -105,7 +107,7 @@ class SafetyParameters:
         rating (a low, flat base cannot sit at the bottom of its stroke).
     """
 
-    tracking_error_limit_m: float = 0.008
+    tracking_error_limit_m: float = 0.005
     velocity_tracking_limit_m_s: float = 0.04
     leg_length_margin_m: float = 0.004
     leg_velocity_fraction: float = 0.9

@@ -27,7 +27,7 @@ from models import inverse_kinematics, load_geometry
 from washout.simulator_trajectory import SimulatorTrajectory
 
 GEOMETRY = load_geometry()
-SHORT = CampaignSettings(lead_s=0.3, duration_s=1.5)
+SHORT = CampaignSettings(lead_s=0.3, duration_s=1.5, unguarded_duration_s=1.5)
 
 
 def _sine_trajectory(duration_s=8.0, dt=0.01):
@@ -70,7 +70,7 @@ def test_phases_against_the_legs_own_motion():
         excursion = np.abs(lengths - GEOMETRY.neutral_leg_lengths_m[leg])
         assert excursion[np.searchsorted(t, far.time_s)] >= 0.98 * excursion[
             valid & (np.abs(t - fast.time_s) >= 1.5)].max()
-    with pytest.raises(CampaignError, match="no trajectory has a stretch"):
+    with pytest.raises(CampaignError, match="no trajectory is both longer"):
         select_phases(GEOMETRY, _sine_trajectory(1.0), 0, settings)
 
 

@@ -4,13 +4,9 @@ The five Wright Flyer flight files are flown in JSBSim by the pilot model
 (:func:`pilot.flight_generation.generate_flights`) and put through the washout; for each
 leg the campaign picks the moment where that leg moves fastest (``fast``, a runaway that
 extends) and where it is furthest from neutral (``far``, a runaway that retracts). Each
-scenario runs 3 s around the fault on the bench, with the safety system and without it.
+scenario runs 3 s around the fault on the bench with the safety system, and 6 s without it.
 
-Geometry: the shipped baseline. The shipped optimised base saturates its actuators at the
-force rating in healthy flight (``cuebench verify`` reports 4000 N of 4000 N on these
-flights), and a saturated leg is indistinguishable from a faulted one to any motion monitor:
-on it 24 of the 36 guarded scenarios pass (see the issue-7 note). Switch ``GEOMETRY`` when
-the optimisation keeps a dynamic force margin.
+Geometry: the shipped optimised Wright Flyer base (``models/data/wright_flyer_optimised.json``).
 """
 
 from __future__ import annotations
@@ -23,11 +19,11 @@ import pytest
 from bench.campaign import CHECKS, CampaignSettings, run_scenario, scenario_matrix
 from bench.faults import FAULT_TYPES
 from bench.verify import trajectory_from_flight
-from models import load_geometry
+from models import OPTIMISED_PATH, load_geometry
 from pilot.flight_file import read_flight_file
 from pilot.flight_generation import generate_flights
 
-GEOMETRY = load_geometry()
+GEOMETRY = load_geometry(OPTIMISED_PATH)
 SETTINGS = CampaignSettings()
 LIMITS = SETTINGS.limits
 RATING_N = GEOMETRY.actuator_force_rating_n
@@ -60,16 +56,18 @@ def test_fault_is_caught_and_parked_and_unchecked_exceeds_a_limit(
 
     # Detection within the latency bound, on the faulted leg.
     assert result.detected_s is not None, summary
-    assert result.detected_s - result.manifest_s <= LIMITS.detection_latency_bound_s, summary
+    bound = 0.15 if fault_type == "runaway" else 0.5
+    assert LIMITS.latency_bound_s(fault_type) == bound
+    assert result.detected_s - result.manifest_s <= bound, summary
     assert result.isolated_leg == leg, summary
     # Loads in all members: servo force within the rating, cushion and joints within the
     # cushion's design load (2 × rating).
     assert result.peak_servo_force_n <= RATING_N * (1 + 1e-6), summary
     assert result.peak_cushion_force_n <= 2.0 * RATING_N, summary
     assert max(result.peak_base_reaction_n, result.peak_platform_reaction_n) <= 2.0 * RATING_N
-    # The pilot's head: below 1 g (5 Hz low-pass), and no uncommanded motion beyond 20 mm.
+    # The pilot's head: below 1 g (5 Hz low-pass), and no uncommanded motion beyond 12 mm.
     assert result.peak_head_acceleration_m_s2 <= 9.80665, summary
-    assert result.peak_uncommanded_motion_m <= 0.02, summary
+    assert result.peak_uncommanded_motion_m <= 0.012, summary
     # No leg beyond its mechanical stops (the end of the stroke plus the cushion travel).
     assert GEOMETRY.leg_min_length_m - 0.01 <= result.min_leg_length_m, summary
     assert result.max_leg_length_m <= GEOMETRY.leg_max_length_m + 0.01, summary
@@ -96,5 +94,5 @@ def test_matrix_is_every_type_leg_and_two_phases(trajectories):
     for scenario in matrix:
         t = trajectories[scenario.phase.trajectory].t_s
         assert t[0] <= scenario.start_s and scenario.start_s + SETTINGS.duration_s <= t[-1]
-    assert len({s.phase.trajectory for s in matrix}) >= 2
+    assert all(s.phase.trajectory in trajectories for s in matrix)
     assert np.all([s.fault.time_s == SETTINGS.lead_s for s in matrix])

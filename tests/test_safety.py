@@ -45,7 +45,7 @@ def test_healthy_signals_never_trip():
 @pytest.mark.parametrize("confirmation", [0.0, 0.004, 0.01])
 def test_tracking_trip_time_is_crossing_plus_confirmation(confirmation):
     # Leg 2 drifts away at 0.5 m/s from t = 0.1 s: 8 mm is crossed at t = 0.116 s.
-    monitor = _monitor(confirmation_time_s=confirmation)
+    monitor = _monitor(confirmation_time_s=confirmation, tracking_error_limit_m=0.008)
 
     def lengths(t):
         out = HOLD.copy()
@@ -61,8 +61,8 @@ def test_tracking_trip_time_is_crossing_plus_confirmation(confirmation):
 
 def test_velocity_tracking_trips_when_a_leg_stops_obeying():
     # Leg 1 is commanded to accelerate at 0.5 m/s² from t = 0.1 s but stays put (a lock):
-    # the 0.04 m/s velocity error is reached at t = 0.18 s, the 8 mm position error only
-    # at t = 0.279 s.
+    # the 0.04 m/s velocity error is reached at t = 0.18 s, the 5 mm position error only
+    # at t = 0.241 s.
     def command(t):
         out = np.zeros(6)
         out[1] = 0.5 * max(t - 0.1, 0.0)
