@@ -71,13 +71,13 @@ def test_map_and_tune(capsys, tmp_path):
     assert status == 0 and len(json.loads(stdout)["cost"]) == 5
     assert (tmp_path / "map.png").exists()
     status, stdout, _ = _run(capsys, "washout", "tune", "--axis", "roll", "--task", "maneuver",
-                             "--json")
+                             "--grid-points", "4", "--json")
     result = json.loads(stdout)[0]
     assert status == 0 and result["cost"] < result["cost_start"]
     status, _, err = _run(capsys, "washout", "tune", "--axis", "roll", "--write", str(tmp_path))
     assert status == 2 and "--write needs both axes" in err
     status, stdout, _ = _run(capsys, "washout", "tune", "--axis", "roll", "--task", "maneuver",
-                             "--bounds", "omega_hp_rad_s=0.5:10", "--json")
+                             "--bounds", "omega_hp_rad_s=0.5:10", "--grid-points", "4", "--json")
     assert status == 0 and json.loads(stdout)[0]["values"]["omega_hp_rad_s"] >= 0.5
     status, _, err = _run(capsys, "washout", "tune", "--bounds", "omega_hp_rad_s=2:1")
     assert status == 2 and "needs 0 < LOW < HIGH" in err

@@ -54,6 +54,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     tune.add_argument("--free", default=None, metavar="NAME,…",
                       help="tunable parameters (default omega_hp_rad_s,omega_lp_rad_s,"
                            "rotation_gain,tilt_gain)")
+    tune.add_argument("--grid-points", type=int, default=13,
+                      help="start-grid points per break frequency (default 13)")
     tune.add_argument("--bounds", default=None, metavar="NAME=LOW:HIGH,…",
                       help="replace search bounds, e.g. omega_hp_rad_s=0.3:10")
     tune.add_argument("--write", metavar="DIR", default=None,
@@ -139,12 +141,15 @@ def _tune(args: argparse.Namespace) -> int:
     free = DEFAULT_FREE if args.free is None else tuple(
         n.strip() for n in args.free.split(",") if n.strip())
     bounds = _parse_bounds(args.bounds)
+    if not 2 <= args.grid_points <= 50:
+        raise TuningError(f"--grid-points must be in [2, 50] (got {args.grid_points})")
     meter = Progress("washout tune", len(axes) * len(tasks))
     results, merged = [], {}
     for task in tasks:
         params = base
         for axis in axes:
-            tuning = tune_washout(aircraft, axis, task, params=base, free=free, bounds=bounds)
+            tuning = tune_washout(aircraft, axis, task, params=base, free=free, bounds=bounds,
+                                  grid_points=args.grid_points)
             results.append(tuning.to_dict())
             params = with_axis_values(params, axis, tuning.values)
             meter.advance(f"{axis} {task}: J/J_real = "
