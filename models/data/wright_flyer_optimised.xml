@@ -29,102 +29,102 @@
         <joint damping="1"/>
       </default>
       <default class="leg_slide">
-        <joint type="slide" solreflimit="0.03" solimplimit="0.5 0.95 0.005" range="0.754764 0.954764" ref="0.754764" armature="40" damping="200" limited="true"/>
-        <general ctrlrange="-0.5 0.5" ctrllimited="true" forcelimited="true" actlimited="true" forcerange="-4000 4000" actrange="0.754764 0.954764" dyntype="integrator" input="vel" biastype="affine" gainprm="10000000" biasprm="0 -10000000 -193918"/>
+        <joint type="slide" solreflimit="0.03" solimplimit="0.5 0.95 0.005" range="0.702326 0.902326" ref="0.702326" armature="40" damping="200" limited="true"/>
+        <general ctrlrange="-0.5 0.5" ctrllimited="true" forcelimited="true" actlimited="true" forcerange="-4000 4000" actrange="0.702326 0.902326" dyntype="integrator" input="vel" biastype="affine" gainprm="10000000" biasprm="0 -10000000 -142930"/>
       </default>
       <default class="leg_cylinder">
-        <geom size="0.045 0.20756 0" rgba="0.35 0.38 0.42 1"/>
+        <geom size="0.045 0.19314 0" rgba="0.35 0.38 0.42 1"/>
       </default>
       <default class="leg_rod">
-        <geom size="0.027 0.20756 0" rgba="0.75 0.77 0.8 1"/>
+        <geom size="0.027 0.19314 0" rgba="0.75 0.77 0.8 1"/>
       </default>
     </default>
   </default>
 
   <worldbody>
-    <geom name="floor" size="3 3 0.05" pos="0 0 -0.05" type="plane" contype="0" conaffinity="0" rgba="0.9 0.9 0.88 1"/>
+    <geom name="floor" size="3 3 0.05" pos="0 0 -0.0637579" type="plane" contype="0" conaffinity="0" rgba="0.9 0.9 0.88 1"/>
     <light name="top_light" pos="0 0 4"/>
     <body name="base">
-      <geom name="base_frame" size="1.04265 0.01" pos="0 0 -0.01" type="cylinder" contype="0" conaffinity="0" rgba="0.3 0.3 0.3 1"/>
-      <body name="leg0_cylinder" childclass="leg" pos="0.724769 -0.717573 0.0935342" quat="0.882392 -0.364995 -0.296924 0">
+      <geom name="base_frame" size="1.00835 0.01" pos="0 0 -0.0237579" type="cylinder" contype="0" conaffinity="0" rgba="0.3 0.3 0.3 1"/>
+      <body name="leg0_cylinder" childclass="leg" pos="0.751937 -0.671838 -0.0137579" quat="0.887028 -0.338473 -0.314034 0">
         <joint name="leg0_universal_x" class="leg_universal" axis="1 0 0"/>
         <joint name="leg0_universal_y" class="leg_universal" axis="0 1 0"/>
-        <geom name="leg0_cylinder_geom" class="leg_cylinder" pos="0 0 0.20756" mass="15"/>
+        <geom name="leg0_cylinder_geom" class="leg_cylinder" pos="0 0 0.19314" mass="15"/>
         <site name="leg0_base_joint"/>
-        <body name="leg0_rod" pos="0 0 0.754764">
+        <body name="leg0_rod" pos="0 0 0.702326">
           <joint name="leg0_slide" class="leg_slide"/>
-          <geom name="leg0_rod_geom" class="leg_rod" pos="0 0 -0.20756" mass="5"/>
+          <geom name="leg0_rod_geom" class="leg_rod" pos="0 0 -0.19314" mass="5"/>
           <site name="leg0_rod_end"/>
         </body>
       </body>
-      <body name="leg1_cylinder" childclass="leg" pos="0.259052 -0.986455 0.0935342" quat="0.882098 -0.358504 -0.305579 0">
+      <body name="leg1_cylinder" childclass="leg" pos="0.20586 -0.987116 -0.0137579" quat="0.887659 -0.273219 -0.370693 0">
         <joint name="leg1_universal_x" class="leg_universal" axis="1 0 0"/>
         <joint name="leg1_universal_y" class="leg_universal" axis="0 1 0"/>
-        <geom name="leg1_cylinder_geom" class="leg_cylinder" pos="0 0 0.20756" mass="15"/>
+        <geom name="leg1_cylinder_geom" class="leg_cylinder" pos="0 0 0.19314" mass="15"/>
         <site name="leg1_base_joint"/>
-        <body name="leg1_rod" pos="0 0 0.754764">
+        <body name="leg1_rod" pos="0 0 0.702326">
           <joint name="leg1_slide" class="leg_slide"/>
-          <geom name="leg1_rod_geom" class="leg_rod" pos="0 0 -0.20756" mass="5"/>
+          <geom name="leg1_rod_geom" class="leg_rod" pos="0 0 -0.19314" mass="5"/>
           <site name="leg1_rod_end"/>
         </body>
       </body>
-      <body name="leg2_cylinder" childclass="leg" pos="-1.00523 -0.276856 0" quat="0.899142 0.0721248 0.431672 0">
+      <body name="leg2_cylinder" childclass="leg" pos="-0.958459 -0.191742 0" quat="0.873998 0.26674 0.406173 0">
         <joint name="leg2_universal_x" class="leg_universal" axis="1 0 0"/>
         <joint name="leg2_universal_y" class="leg_universal" axis="0 1 0"/>
-        <geom name="leg2_cylinder_geom" class="leg_cylinder" pos="0 0 0.20756" mass="15"/>
+        <geom name="leg2_cylinder_geom" class="leg_cylinder" pos="0 0 0.19314" mass="15"/>
         <site name="leg2_base_joint"/>
-        <body name="leg2_rod" pos="0 0 0.754764">
+        <body name="leg2_rod" pos="0 0 0.702326">
           <joint name="leg2_slide" class="leg_slide"/>
-          <geom name="leg2_rod_geom" class="leg_rod" pos="0 0 -0.20756" mass="5"/>
+          <geom name="leg2_rod_geom" class="leg_rod" pos="0 0 -0.19314" mass="5"/>
           <site name="leg2_rod_end"/>
         </body>
       </body>
-      <body name="leg3_cylinder" childclass="leg" pos="-1.00523 0.276856 0" quat="0.899142 -0.0721248 0.431672 0">
+      <body name="leg3_cylinder" childclass="leg" pos="-0.958459 0.191742 0" quat="0.873998 -0.26674 0.406173 0">
         <joint name="leg3_universal_x" class="leg_universal" axis="1 0 0"/>
         <joint name="leg3_universal_y" class="leg_universal" axis="0 1 0"/>
-        <geom name="leg3_cylinder_geom" class="leg_cylinder" pos="0 0 0.20756" mass="15"/>
+        <geom name="leg3_cylinder_geom" class="leg_cylinder" pos="0 0 0.19314" mass="15"/>
         <site name="leg3_base_joint"/>
-        <body name="leg3_rod" pos="0 0 0.754764">
+        <body name="leg3_rod" pos="0 0 0.702326">
           <joint name="leg3_slide" class="leg_slide"/>
-          <geom name="leg3_rod_geom" class="leg_rod" pos="0 0 -0.20756" mass="5"/>
+          <geom name="leg3_rod_geom" class="leg_rod" pos="0 0 -0.19314" mass="5"/>
           <site name="leg3_rod_end"/>
         </body>
       </body>
-      <body name="leg4_cylinder" childclass="leg" pos="0.259052 0.986455 0.0935342" quat="0.882098 0.358504 -0.305579 0">
+      <body name="leg4_cylinder" childclass="leg" pos="0.20586 0.987116 -0.0137579" quat="0.887659 0.273219 -0.370693 0">
         <joint name="leg4_universal_x" class="leg_universal" axis="1 0 0"/>
         <joint name="leg4_universal_y" class="leg_universal" axis="0 1 0"/>
-        <geom name="leg4_cylinder_geom" class="leg_cylinder" pos="0 0 0.20756" mass="15"/>
+        <geom name="leg4_cylinder_geom" class="leg_cylinder" pos="0 0 0.19314" mass="15"/>
         <site name="leg4_base_joint"/>
-        <body name="leg4_rod" pos="0 0 0.754764">
+        <body name="leg4_rod" pos="0 0 0.702326">
           <joint name="leg4_slide" class="leg_slide"/>
-          <geom name="leg4_rod_geom" class="leg_rod" pos="0 0 -0.20756" mass="5"/>
+          <geom name="leg4_rod_geom" class="leg_rod" pos="0 0 -0.19314" mass="5"/>
           <site name="leg4_rod_end"/>
         </body>
       </body>
-      <body name="leg5_cylinder" childclass="leg" pos="0.724769 0.717573 0.0935342" quat="0.882392 0.364995 -0.296924 0">
+      <body name="leg5_cylinder" childclass="leg" pos="0.751937 0.671838 -0.0137579" quat="0.887028 0.338473 -0.314034 0">
         <joint name="leg5_universal_x" class="leg_universal" axis="1 0 0"/>
         <joint name="leg5_universal_y" class="leg_universal" axis="0 1 0"/>
-        <geom name="leg5_cylinder_geom" class="leg_cylinder" pos="0 0 0.20756" mass="15"/>
+        <geom name="leg5_cylinder_geom" class="leg_cylinder" pos="0 0 0.19314" mass="15"/>
         <site name="leg5_base_joint"/>
-        <body name="leg5_rod" pos="0 0 0.754764">
+        <body name="leg5_rod" pos="0 0 0.702326">
           <joint name="leg5_slide" class="leg_slide"/>
-          <geom name="leg5_rod_geom" class="leg_rod" pos="0 0 -0.20756" mass="5"/>
+          <geom name="leg5_rod_geom" class="leg_rod" pos="0 0 -0.19314" mass="5"/>
           <site name="leg5_rod_end"/>
         </body>
       </body>
     </body>
-    <body name="platform" pos="0 0 0.549627">
+    <body name="platform" pos="0 0 0.417057">
       <inertial pos="0 0 0.4" quat="0 0.707107 0 0.707107" mass="400" diaginertia="342 242 167"/>
       <joint name="platform_free" type="free"/>
-      <geom name="platform_frame" size="0.50234 0.01" type="cylinder" contype="0" conaffinity="0" rgba="0.2 0.4 0.7 0.6" mass="0"/>
+      <geom name="platform_frame" size="0.686839 0.01" type="cylinder" contype="0" conaffinity="0" rgba="0.2 0.4 0.7 0.6" mass="0"/>
       <site name="platform_reference" size="0.02"/>
       <site name="pilot_head" size="0.05" pos="0.5 0 0.6" rgba="0.9 0.6 0.1 1"/>
-      <site name="leg0_platform_joint" size="0.045" pos="0.295871 -0.190348 0"/>
-      <site name="leg1_platform_joint" size="0.045" pos="-0.183025 -0.467811 0"/>
-      <site name="leg2_platform_joint" size="0.045" pos="-0.313624 -0.39241 0"/>
-      <site name="leg3_platform_joint" size="0.045" pos="-0.313624 0.39241 0"/>
-      <site name="leg4_platform_joint" size="0.045" pos="-0.183025 0.467811 0"/>
-      <site name="leg5_platform_joint" size="0.045" pos="0.295871 0.190348 0"/>
+      <site name="leg0_platform_joint" size="0.045" pos="0.333531 -0.220871 0"/>
+      <site name="leg1_platform_joint" size="0.045" pos="-0.286465 -0.624248 0"/>
+      <site name="leg2_platform_joint" size="0.045" pos="-0.397383 -0.56021 0"/>
+      <site name="leg3_platform_joint" size="0.045" pos="-0.397383 0.56021 0"/>
+      <site name="leg4_platform_joint" size="0.045" pos="-0.286465 0.624248 0"/>
+      <site name="leg5_platform_joint" size="0.045" pos="0.333531 0.220871 0"/>
     </body>
   </worldbody>
 
@@ -182,6 +182,6 @@
   </sensor>
 
   <keyframe>
-    <key name="neutral" qpos="0 0 0.818499 0 0 0.820027 0 0 0.890929 0 0 0.890929 0 0 0.820027 0 0 0.818499 0 0 0.549627 1 0 0 0" act="0.818499 0.820027 0.890929 0.890929 0.820027 0.818499"/>
+    <key name="neutral" qpos="0 0 0.751023 0 0 0.748103 0 0 0.790261 0 0 0.790261 0 0 0.748103 0 0 0.751023 0 0 0.417057 1 0 0 0" act="0.751023 0.748103 0.790261 0.790261 0.748103 0.751023"/>
   </keyframe>
 </mujoco>
