@@ -9,9 +9,10 @@ frame for positions and forces, platform frame for the pilot-head cues), via
 Public API (used by the driver, the logger, and the fault stage)
 ----------------------------------------------------------------
 Construction and stepping
-    ``BenchPhysics(geometry, settings=None)``; ``reset(pose=None)`` (the
-    ``neutral`` keyframe, or a pose placed exactly with legs and setpoints on
-    it); ``step(nstep=1)`` advances ``nstep`` physics steps natively;
+    ``BenchPhysics(geometry, settings=None)``; ``reset(pose=None, settle_s=0.5)``
+    (the ``neutral`` keyframe, or a pose placed exactly with legs and setpoints
+    on it, then settled at rest; the clock restarts at 0); ``step(nstep=1)``
+    advances ``nstep`` physics steps natively;
     ``time_s``; ``timestep_s``; ``model`` / ``data`` (raw MuJoCo objects).
 Legs (arrays (6,), leg order of the geometry)
     ``leg_lengths_m()``, ``leg_velocities_m_s()``, ``leg_forces_n()`` (axial
@@ -20,7 +21,8 @@ Legs (arrays (6,), leg order of the geometry)
     ``set_leg_velocity_commands(v)`` (ctrl [m/s]; MuJoCo clamps it to the
     velocity rating), ``velocity_commands_m_s()``, ``stroke_limits_m()``
     (the slide end stops, where the cushions act), ``force_rating_n``,
-    ``velocity_rating_m_s``.
+    ``velocity_rating_m_s``, ``servo_lag_s`` (kv / kp, the servo's lag
+    behind a moving setpoint).
 Actuator faults
     ``set_actuator_force_scale(leg, scale)`` scales one servo's force law and
     its force limit (0 = loss of supply pressure; 1 = nominal);

@@ -116,12 +116,9 @@ def _reference(geometry, trajectory, driver: TrajectoryDriver):
 
     def reference(times: np.ndarray) -> ReferenceSeries:
         pose = driver.commanded_poses(times)
-        return ReferenceSeries(
-            pose=pose,
-            leg_lengths_m=inverse_kinematics(geometry, pose),
-            specific_force_m_s2=interpolate_poses(t, np.hstack([force, rate]), times)[:, :3],
-            angular_rate_rad_s=interpolate_poses(t, np.hstack([force, rate]), times)[:, 3:],
-        )
+        cues = interpolate_poses(t, np.hstack([force, rate]), times)
+        return ReferenceSeries(pose=pose, leg_lengths_m=inverse_kinematics(geometry, pose),
+                               specific_force_m_s2=cues[:, :3], angular_rate_rad_s=cues[:, 3:])
 
     return reference
 
