@@ -19,6 +19,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 __all__ = ["register", "resolve_geometry_path"]
@@ -99,9 +100,10 @@ def _inspect(args: argparse.Namespace) -> int:
     from bench.rerun_log import read_events, recording_summary
 
     summary = recording_summary(args.recording)   # also checks the file is complete
-    viewer = shutil.which("rerun")
-    if not args.summary and _has_display() and viewer is not None:
-        subprocess.Popen([viewer, str(args.recording)])
+    if not args.summary and _has_display():
+        viewer = shutil.which("rerun")
+        command = [viewer] if viewer is not None else [sys.executable, "-m", "rerun"]
+        subprocess.Popen([*command, str(args.recording)])
         return 0
     print(f"{args.recording}: {len(summary)} entities")
     for entity, entry in summary.items():
