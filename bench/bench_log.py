@@ -90,7 +90,8 @@ class BenchRecorder(Hook):
     ----------
     physics : BenchPhysics
     capacity : int
-        Control periods to reserve (the scenario's ``control_count``).
+        Control periods to reserve (the scenario's ``control_count``); periods
+        beyond it are not recorded.
     rrd_path : path, optional
         Write the recording here when the run ends (also after a failure,
         with the events up to it), completely or not at all.
