@@ -111,3 +111,18 @@ def test_reading_a_missing_or_broken_recording_is_a_clear_error(tmp_path) -> Non
     broken.write_bytes(b"not a recording")
     with pytest.raises(RecordingError, match="not a complete rerun recording"):
         recording_summary(broken)
+
+
+def test_two_recordings_of_the_same_run_hold_identical_series(physics, recorded,
+                                                              tmp_path) -> None:
+    path, _ = recorded
+    again = tmp_path / "again.rrd"
+    verify_trajectory(physics.geometry, _trajectory(), physics=physics, rrd_path=again)
+    entities = [e for e, entry in recording_summary(path).items()
+                if not entry["static"] and e.startswith(("/legs", "/cues", "/platform"))]
+    assert len(entities) == 9
+    for entity in entities:
+        first, second = read_scalar_series(path, entity), read_scalar_series(again, entity)
+        np.testing.assert_array_equal(first[0], second[0])
+        np.testing.assert_array_equal(first[1], second[1], err_msg=entity)
+    assert read_events(path) == read_events(again)
