@@ -270,20 +270,21 @@ def fault_campaign() -> dict[str, float]:
 
     from bench.campaign import CampaignSettings, run_campaign, scenario_matrix
     from bench.verify import trajectory_from_flight
-    from models import load_geometry
+    from models import OPTIMISED_PATH, load_geometry
     from pilot.flight_file import read_flight_file
     from pilot.flight_generation import generate_flights
 
     with tempfile.TemporaryDirectory() as folder:
         paths = generate_flights(folder, progress=False)
         trajectories = {p.stem: trajectory_from_flight(read_flight_file(p)) for p in paths}
-    geometry, settings = load_geometry(), CampaignSettings()
+    geometry, settings = load_geometry(OPTIMISED_PATH), CampaignSettings()
     scenarios = scenario_matrix(geometry, trajectories, settings=settings)
     results: list = []
     parallel_s = timed(lambda: results.extend(
         run_campaign(geometry, trajectories, scenarios, settings, workers=2)))
     serial_s = timed(lambda: run_campaign(geometry, trajectories, scenarios, settings, workers=1))
-    simulated_s = sum(settings.duration_s for _ in scenarios)
+    simulated_s = sum(settings.duration_s if s.safety_enabled else settings.unguarded_duration_s
+                      for s in scenarios)
     return {
         "fault_campaign_scenarios": float(len(scenarios)),
         "fault_campaign_wall_2_workers_s": parallel_s,
