@@ -12,7 +12,14 @@ response (Fig. 6). Real flight is A = 1, D = 1. Then
 * maneuver task (e = i − y_d): H_p = H_i·H_vis / (1 + W_SCC·H_SCC·(jω)²·A·H_i·D·H_c)   (Eq. 5)
 
 and the open loop used for the margins is L = H_p·D·H_c. Delays are exact
-(e^(−jωτ)); margins are read off the exact response on a dense grid. Both
+(e^(−jωτ)); margins are read off the exact response on a dense grid. When |L|
+crosses one several times (in the maneuver task a lightly damped canal inner
+loop, Eq. 5's denominator, can poke a resonance above |L| = 1 well beyond the
+crossover region), ω_c is the lowest frequency at which |L| falls through one:
+the crossover that ends the band where the pilot's loop gain exceeds one and so
+sets the closed-loop bandwidth (McRuer's crossover region; the handling-qualities
+convention and Table 1's ω_c). python-control's ``stability_margins`` instead
+reports the crossing with the least phase margin, a robustness figure. Both
 tasks share the characteristic equation 1 + H_i·D·H_c·[H_vis + W_SCC·H_SCC·(jω)²·A]
 = 0, whose right-half-plane roots are counted with the Nyquist criterion (the
 aircraft's unstable poles are known; A is assumed stable).
@@ -78,7 +85,8 @@ class LoopMetrics:
     Attributes
     ----------
     crossover_rad_s : float
-        Highest gain-crossover frequency ω_c of L [rad/s] (NaN: |L| never crosses 1).
+        Crossover frequency ω_c [rad/s]: the lowest frequency where |L| falls
+        through 1 (the bandwidth-setting crossover; NaN: |L| never crosses 1).
     phase_margin_deg : float
         Phase margin φ_m at ω_c [deg].
     std_error_deg : float
@@ -187,18 +195,26 @@ def loop_variances(loop: LoopResponse, weights: np.ndarray, task: str,
 
 
 def _margins(loop: LoopResponse, weights: np.ndarray, task: str) -> tuple[float, float]:
-    """Highest gain crossover of L on the grid and its phase margin [rad/s, deg].
+    """Bandwidth-setting gain crossover of L on the grid and its phase margin [rad/s, deg].
 
-    The crossing is interpolated linearly in log|L| versus log ω between grid
-    points, and the phase (exact, delays included) at that frequency likewise.
-    The tests hold it against ``control.stability_margins`` on an FRD.
+    The crossover is the lowest frequency at which |L| falls through one (from
+    above): the end of the band where the loop gain exceeds one, which sets the
+    closed-loop bandwidth (handling-qualities convention, McRuer's crossover
+    region; Table 1). Higher crossings, e.g. a canal inner-loop resonance
+    poking above |L| = 1, and upward crossings (|L(0)| < 1) are not the
+    crossover. If |L| only rises through one on the grid, the lowest crossing is
+    taken. The crossing is interpolated linearly in log|L| versus log ω between
+    grid points, and the phase (exact, delays included) at that frequency
+    likewise; φ_m is wrapped to [−180°, 180°). The tests hold it against
+    ``control.stability_margins`` on an FRD (which reports every crossing).
     """
     open_loop = loop.pilot(weights, task) * loop.plant
     log_mag = np.log(np.abs(open_loop))
     crossings = np.flatnonzero(np.sign(log_mag[:-1]) != np.sign(log_mag[1:]))
     if crossings.size == 0:
         return math.nan, math.nan
-    i = int(crossings[-1])
+    falling = crossings[log_mag[crossings] > 0.0]
+    i = int(falling[0] if falling.size else crossings[0])
     frac = log_mag[i] / (log_mag[i] - log_mag[i + 1])
     log_omega = np.log(loop.omega[i : i + 2])
     crossover = float(np.exp(log_omega[0] + frac * (log_omega[1] - log_omega[0])))

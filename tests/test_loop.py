@@ -110,10 +110,40 @@ def test_margins_agree_with_python_control(flyer, row):
     response = pilot_response(flyer, row.axis, row.task, row.weights, omega)
     open_loop = control.frd(response * flyer.frequency_response(row.axis, omega), omega)
     _, pm, _, _, wgc, _ = control.stability_margins(open_loop, returnall=True)
-    i = int(np.argmax(wgc))
+    assert wgc.size == 1  # one crossing: every definition of ω_c agrees
+    i = 0
     metrics = evaluate_loop(flyer, row.axis, row.task, row.weights)
     assert_allclose(metrics.crossover_rad_s, wgc[i], rtol=1e-3)
     assert_allclose(metrics.phase_margin_deg, pm[i], atol=0.1)
+
+
+def test_several_crossings_take_the_lowest_falling_one(flyer):
+    """A canal inner-loop resonance pokes above |L| = 1: ω_c is the bandwidth crossover.
+
+    Independent calculation: every crossing from ``control.stability_margins`` on
+    an FRD, its direction from |L| just below it.
+    """
+    w = PilotWeights(2.5, 0.0, 1.0)  # pitch maneuver, strong canal weight (stable)
+    omega = np.logspace(-2, 2.5, 8000)
+    response = pilot_response(flyer, "pitch", "maneuver", w, omega)
+    hc = flyer.frequency_response("pitch", omega)
+    _, pm, _, _, wgc, _ = control.stability_margins(control.frd(response * hc, omega),
+                                                    returnall=True)
+    assert wgc.size == 3  # down near 2.6 rad/s, then up and down around 10 rad/s
+    below = wgc * (1 - 1e-3)
+    gain_below = np.abs(pilot_response(flyer, "pitch", "maneuver", w, below)
+                        * flyer.frequency_response("pitch", below))
+    falling = np.flatnonzero(gain_below > 1.0)
+    i = falling[np.argmin(wgc[falling])]
+    metrics = evaluate_loop(flyer, "pitch", "maneuver", w)
+    assert metrics.closed_loop_stable
+    assert_allclose(metrics.crossover_rad_s, wgc[i], rtol=1e-3)
+    assert_allclose(metrics.phase_margin_deg, pm[i], atol=0.1)
+    assert metrics.crossover_rad_s < 3.0 < 9.0 < wgc.max()
+    # python-control's single figure is the least margin, at another crossing.
+    _, least_pm, _, _, least_wgc, _ = control.stability_margins(
+        control.frd(response * hc, omega))
+    assert least_wgc > 9.0 and least_pm < metrics.phase_margin_deg
 
 
 @pytest.mark.parametrize(("cueing", "match"), [
