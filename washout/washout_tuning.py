@@ -39,6 +39,13 @@ Outcome on the Wright Flyer (see the issue-3 note): the J-optimal sets lower J
 and bring σ_e closer in three of four axis × task, the U/E distance smaller in
 three of four (not pitch disturbance, where the optimum uses the high-pass's
 phase lead against the 70 ms delay) and the strategy distance smaller in all four.
+Alternatives checked and not adopted (issue-3 follow-up note): J minimised subject to
+the fixed-weight simulator loop keeping ω_c within 15 % and φ_m within 10° of real
+flight (the paper's criterion 3, with the bench feedback check's tolerances); the
+near-J-optimal set (J within 5–15 % of the optimum) with the smallest distance; the
+dampings ζ free. None brings both the roll-maneuver σ_e and the pitch-disturbance
+distance closer than CW2's: in both cells σ_e comes closer only with the phase lead
+of a higher ω_n(Hp), which raises J and the distance, so the J-optimal sets are kept.
 """
 
 from __future__ import annotations
