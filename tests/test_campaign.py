@@ -135,7 +135,7 @@ def test_campaign_reports_failures_and_goes_on_on_a_dask_local_cluster(tmp_path)
     good = FaultScenario(Fault("loss-of-pressure", 1, 0.3), TrajectoryPhase("fast", 2.0))
     unguarded = dataclasses.replace(good, safety_enabled=False)
     outside = FaultScenario(Fault("runaway", 0, 0.3), TrajectoryPhase("late", 7.9))
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster:
         results = run_campaign(GEOMETRY, TRAJECTORY, [good, outside, unguarded], SHORT,
                                rrd_dir=tmp_path, scheduler=cluster.scheduler_address)
     assert [r.name for r in results] == [good.name, outside.name, unguarded.name]

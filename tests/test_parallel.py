@@ -26,7 +26,7 @@ def test_dask_local_cluster_runs_every_task_and_reports_failures():
     from dask.distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster:
+                      dashboard_address=":0") as cluster:
         _check(run_parallel(math.sqrt, ITEMS, scheduler=cluster.scheduler_address))
 
 
