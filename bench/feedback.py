@@ -15,7 +15,9 @@ that axis's washout parameters (:data:`washout.washout_tuning.DEFAULT_FREE`,
 within :data:`~washout.washout_tuning.TUNABLE_BOUNDS`) for the least cost J
 (Eq. 1) with the measured motion system in the loop and the reference weights
 fixed: a bounded Nelder–Mead (``scipy.optimize``) in log-parameters started
-from the current set, i.e. a local refinement of the washout stage's optimum.
+from the current set, i.e. a local refinement of the washout stage's optimum
+(from the best point of a coarse grid over the box when the current set's loop
+is unstable).
 """
 
 from __future__ import annotations
@@ -128,8 +130,17 @@ def refine_washout(
         value = evaluate_loop(aircraft, axis, task, weights, cueing=cueing).cost
         return value if math.isfinite(value) else _UNSTABLE
 
-    start = np.clip(np.log([axis_values(params, axis)[n] for n in names]), low, high)
-    before = cost(start)
+    current = np.clip(np.log([axis_values(params, axis)[n] for n in names]), low, high)
+    before = cost(current)
+    start = current
+    if before >= _UNSTABLE:
+        # No gradient to follow from an unstable loop: start from the best point of a
+        # coarse grid over the box (3 levels per parameter).
+        grid = np.stack(np.meshgrid(*[np.linspace(a, b, 3) for a, b in zip(low, high,
+                                                                             strict=True)]),
+                        -1).reshape(-1, len(names))
+        costs = [cost(x) for x in grid]
+        start = grid[int(np.argmin(costs))]
     result = optimize.minimize(cost, start, method="Nelder-Mead",
                                bounds=list(zip(low, high, strict=True)),
                                options={"maxfev": max_evaluations, "xatol": 1e-3})
