@@ -12,9 +12,10 @@ in all members are checked"):
 - the acceleration of the cab at the pilot's head.
 
 A scenario passes (:class:`ScenarioLimits`) when the fault is detected within the latency
-bound, the servo forces stay within the rating and the cushion and joint loads within their
-design loads, the head acceleration stays below its limit, no leg goes beyond its mechanical
-stop, nothing is NaN, and the platform ends parked. The same scenario without the safety
+bound, no leg departs from its command by more than the uncommanded-motion limit, the servo
+forces stay within the rating and the cushion and joint loads within their design loads, the
+head acceleration stays below its limit, no leg goes beyond its mechanical stop, nothing is
+NaN and MuJoCo raised no warning, and the platform ends parked. The same scenario without the safety
 system shows what the fault does unchecked.
 
 :func:`run_campaign` runs a list of scenarios in parallel (local processes by default, a

@@ -22,8 +22,11 @@ and whose activation is the position set-point (clamped by the stroke):
 ``loss-of-pressure``
     The supply pressure of the actuator is lost: it can no longer push. Its force is
     scaled to ``residual_force_fraction`` of what the servo asks, and the platform comes
-    down on that leg against the slide's damping (and, on a bench with the safety
-    system, against the bypass orifice, see :mod:`bench.safety`).
+    down on that leg against the slide's damping, until the safety system's blocking
+    valves trap the oil and lock it (:mod:`bench.safety`).
+
+Once the safety system has isolated the faulted leg, the fault no longer acts on it: the
+blocking valves cut the faulty valve (or the lost supply) off from the cylinder.
 
 References: Moog 6DOF2000E fault list (ACT_RUNAWAY, ENVELOPE, TORQUE_MON); Merritt,
 *Hydraulic Control Systems* (1967), ch. 5, for the null and the null-bias flow of a
