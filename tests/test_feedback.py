@@ -55,3 +55,17 @@ def test_refinement_never_raises_the_cost_with_the_measured_motion_system(refere
     assert evaluate_loop(AIRCRAFT, "roll", "disturbance", weights, cueing=cueing).cost == (
         pytest.approx(after)
     )
+
+
+def test_refinement_recovers_a_loop_the_motion_system_destabilises(reference):
+    motion = _motion(1.5, 0.05)  # a resonant, slow motion system
+    weights = reference["pitch", "disturbance"].weights
+    cueing = motion.with_base(washout_cueing(CW2, "disturbance", DELAY))
+    assert not evaluate_loop(AIRCRAFT, "pitch", "disturbance", weights,
+                             cueing=cueing).closed_loop_stable
+    refined, before, after = refine_washout(AIRCRAFT, "pitch", "disturbance", weights, CW2,
+                                            motion, DELAY, max_evaluations=60)
+    assert before == float("inf") and after < float("inf")
+    cueing = motion.with_base(washout_cueing(refined, "disturbance", DELAY))
+    assert evaluate_loop(AIRCRAFT, "pitch", "disturbance", weights,
+                         cueing=cueing).closed_loop_stable
