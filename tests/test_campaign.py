@@ -146,3 +146,17 @@ def test_campaign_reports_failures_and_goes_on_on_a_dask_local_cluster(tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         f"{s.name}.rrd" for s in (good, unguarded))
     assert results[0].to_dict()["checks"]["detected"] is True
+
+
+def test_campaign_settings_are_a_parameter_file(tmp_path):
+    from bench.safety import SafetyParameters
+    from pilot.parameter_files import ParameterFileError, load_parameters, save_parameters
+
+    settings = CampaignSettings(duration_s=2.5, safety=SafetyParameters(park_velocity_m_s=0.08),
+                                limits=ScenarioLimits(uncommanded_motion_m=0.015))
+    save_parameters(settings, tmp_path / "campaign.toml")
+    assert load_parameters(CampaignSettings, tmp_path / "campaign.toml") == settings
+    (tmp_path / "bad.toml").write_text("[safety]\ntracking_error_limit_m = 0.5\n")
+    with pytest.raises(ParameterFileError, match=r"bad.toml: safety.tracking_error_limit_m "
+                                                 r"must be in \(0, 0.1\] \(got 0.5\)"):
+        load_parameters(CampaignSettings, tmp_path / "bad.toml")
