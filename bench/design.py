@@ -376,6 +376,15 @@ def _hexapod_stage(context: _Context, directory: Path) -> dict[str, Any]:
         "evaluations": result.evaluations,
         "designs": [design.to_mapping() for design in result.designs],
     }
+    if settings.stroke_auto:  # also: the smallest stroke that holds the envelope (k = 1)
+        auto = optimise_geometry(
+            baseline, envelope, stroke_m=None, max_iterations=settings.max_iterations,
+            population_size=settings.population, seed=settings.seed, designs=1,
+            progress=context.progress,
+        ).designs[0]
+        save_geometry(auto.geometry, directory / "geometry_auto_stroke.json")
+        report["auto_stroke_m"] = auto.geometry.stroke_m
+        report["auto_stroke_objective"] = auto.objective.objective
     envelope_center = list(envelope.center)
     figures = []
     plot = _optional("models.workspace_plot", "plot_translation_workspace")
