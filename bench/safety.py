@@ -75,12 +75,12 @@ class SafetyParameters:
     ----------
     tracking_error_limit_m : float
         Trip when |commanded − measured leg length| exceeds this [m]. 5 mm: three times
-        the healthy servo's largest tracking error on the Wright Flyer flights that the
-        optimised base can follow (1.7 mm).
+        or more the healthy servo's largest tracking error on the Wright Flyer flights that
+        the optimised base can follow (1.3–1.7 mm on the optimised bases shipped so far).
     velocity_tracking_limit_m_s : float
         Trip when |commanded − measured leg velocity| exceeds this [m/s]. 0.04 m/s:
         over three times the healthy servo's largest velocity error on those flights
-        (0.011 m/s).
+        (0.009–0.011 m/s).
     leg_length_margin_m : float
         Trip when a leg comes closer than this to either end of its stroke [m].
     leg_velocity_fraction : float
