@@ -3,9 +3,19 @@
 The sensory weights W_i are the only free parameters of the descriptive model.
 They are chosen to minimise J = σ_e² + Q σ_u² + R σ_u̇² over the bounded box
 0 ≤ W_i ≤ ``WEIGHT_BOUND``, subject to a stable closed loop (Nyquist count with
-exact delays). J comes from the multisine spectrum (``pilot.loop``), so one
-evaluation costs microseconds: a coarse vectorised grid picks the start points,
-then bounded Nelder–Mead (``scipy.optimize.minimize``) refines the best ones.
+exact delays) and to an error-sensitivity peak max|1/(1 + L)| on a dense grid
+(``pilot.loop.SENSITIVITY_OMEGA_RAD_S``) of at most the pilot's
+``sensitivity_peak_bound`` (default 10). The paper (text after Eq. 6) asks for
+such "additional constraints" so that the optimum stays in the pilot's normal
+operation area: J sees the loop only at the multisine lines, and without the
+bound the optimiser can place a nearly unstable resonance between two lines
+(it did so in the re-adapted pitch-maneuver simulator loops, |S| ≈ 1000 at
+7.55 rad/s). J comes from the multisine spectrum (``pilot.loop``), so one
+evaluation costs microseconds: a coarse vectorised grid picks the start points
+(the cheapest admissible ones), then bounded Nelder–Mead
+(``scipy.optimize.minimize``) refines the best ones; inadmissible points
+(unstable, or peak above the bound) cost a constant wall, so the result is
+always admissible.
 """
 
 from __future__ import annotations
@@ -18,12 +28,14 @@ from scipy import optimize
 from pilot.aircraft import Aircraft, require_axis, require_task
 from pilot.loop import (
     NYQUIST_OMEGA_RAD_S,
+    SENSITIVITY_OMEGA_RAD_S,
     LoopMetrics,
     LoopResponse,
     MotionCueing,
     evaluate_loop,
     loop_variances,
     nyquist_stable,
+    sensitivity_peak,
 )
 from pilot.pilot_model import PilotModel, PilotParameterError, PilotWeights
 
@@ -36,7 +48,7 @@ WEIGHT_BOUND = 12.0
 _GRID = np.array([0.0, 0.05, 0.15, 0.3, 0.5, 0.8, 1.2, 1.8, 2.7, 4.0, 6.0, 9.0])
 _STARTS = 2
 _CHUNK = 64
-_UNSTABLE_COST = 1e6
+_INADMISSIBLE_COST = 1e6
 
 
 @dataclass(frozen=True)
@@ -75,6 +87,9 @@ def adapt_weights(
 ) -> Adaptation:
     """Weights minimising J for ``axis`` × ``task`` × ``feedback``.
 
+    Subject to 0 ≤ W_i ≤ ``WEIGHT_BOUND``, a stable closed loop and
+    ``metrics.sensitivity_peak`` ≤ ``pilot.sensitivity_peak_bound``.
+
     Parameters
     ----------
     feedback : {'visual', 'visual-motion'}
@@ -82,6 +97,9 @@ def adapt_weights(
         weights are free, for the simulator rows).
     cueing : MotionCueing, optional
         Simulator cueing; None is real flight.
+    pilot : PilotModel, optional
+        Defaults to ``aircraft.pilot``; its ``sensitivity_peak_bound`` is the
+        robustness bound.
     """
     require_axis(axis)
     require_task(task)
@@ -90,6 +108,8 @@ def adapt_weights(
     settings = aircraft.task_settings(axis, task)
     signal = LoopResponse(aircraft, axis, pilot, cueing, settings.signal.omega_rad_s)
     nyquist = LoopResponse(aircraft, axis, pilot, cueing, NYQUIST_OMEGA_RAD_S)
+    dense = LoopResponse(aircraft, axis, pilot, cueing, SENSITIVITY_OMEGA_RAD_S)
+    peak_bound = (aircraft.pilot if pilot is None else pilot).sensitivity_peak_bound
     unstable_poles = aircraft.unstable_pole_count(axis)
     amplitudes = settings.signal.amplitudes_rad
 
@@ -102,10 +122,14 @@ def adapt_weights(
         weights[..., free] = x
         return weights
 
+    def admissible(weights: np.ndarray) -> np.ndarray:
+        return (nyquist_stable(nyquist, weights, unstable_poles)
+                & (sensitivity_peak(dense, weights, task) <= peak_bound))
+
     def objective(x: np.ndarray) -> float:
         weights = full(np.clip(x, 0.0, WEIGHT_BOUND))
-        if not nyquist_stable(nyquist, weights, unstable_poles):
-            return _UNSTABLE_COST
+        if not admissible(weights):
+            return _INADMISSIBLE_COST
         return float(cost(weights))
 
     grid = np.stack(np.meshgrid(*[_GRID] * int(free.sum()), indexing="ij"), -1)
@@ -114,13 +138,14 @@ def adapt_weights(
     starts = []
     for chunk in range(0, len(ranked), _CHUNK):
         candidates = ranked[chunk:chunk + _CHUNK]
-        starts.extend(candidates[nyquist_stable(nyquist, full(candidates), unstable_poles)])
+        starts.extend(candidates[admissible(full(candidates))])
         if len(starts) >= _STARTS:
             starts = starts[:_STARTS]
             break
     if not starts:
         raise PilotParameterError(
-            f"no stabilising weights found for {axis}/{task}/{feedback} in [0, {WEIGHT_BOUND}]"
+            f"no stabilising weights with sensitivity peak <= {peak_bound:g} found for "
+            f"{axis}/{task}/{feedback} in [0, {WEIGHT_BOUND}]"
         )
     best = None
     bounds = [(0.0, WEIGHT_BOUND)] * int(free.sum())

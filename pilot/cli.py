@@ -58,7 +58,7 @@ def _metrics_text(data: dict) -> str:
     lines = [f"weights: W_C_att={w['W_C_att']:.4g} W_C_rate={w['W_C_rate']:.4g} "
              f"W_SCC={w['W_SCC']:.4g}"]
     for key in ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "std_control", "cost",
-                "closed_loop_stable"):
+                "closed_loop_stable", "sensitivity_peak"):
         lines.append(f"{key}: {data[key]}")
     return "\n".join(lines)
 

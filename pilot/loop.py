@@ -30,6 +30,14 @@ J = σ_e² + Q·σ_u² + R·σ_u̇², computed from the multisine spectrum:
 S = 1/(1 + L). In the disturbance task the attitude disturbance has the
 multisine's amplitudes (w at the control input scaled by 1/|H_c|); in the
 maneuver task the forcing function does. e is the attitude error the pilot sees.
+
+Robustness: J only sees the loop at the multisine lines, so a lightly damped
+closed-loop resonance between two lines is invisible to it. The error
+sensitivity peak max|S(jω)| = 1/min|1 + L(jω)| (the inverse of the smallest
+distance of the Nyquist curve to −1) is therefore evaluated on a dense log grid
+(``SENSITIVITY_OMEGA_RAD_S``, 0.05–50 rad/s: from below the lowest line,
+2π/T_m = 0.077 rad/s, to well beyond the neuromotor bandwidth; exact delays)
+and reported with the metrics; ``pilot.adaptation`` bounds it.
 """
 
 from __future__ import annotations
@@ -52,12 +60,15 @@ __all__ = [
     "loop_variances",
     "nyquist_stable",
     "pilot_response",
+    "sensitivity_peak",
 ]
 
 #: Frequency grid of the margins [rad/s].
 MARGIN_OMEGA_RAD_S = np.logspace(-2.0, 2.5, 2000)
 #: Frequency grid of the Nyquist count [rad/s] (0 and a dense log grid).
 NYQUIST_OMEGA_RAD_S = np.concatenate(([0.0], np.logspace(-2.0, 2.5, 400)))
+#: Frequency grid of the error-sensitivity peak [rad/s] (0.05–50 rad/s, 600 points, 1.2 % spacing).
+SENSITIVITY_OMEGA_RAD_S = np.logspace(math.log10(0.05), math.log10(50.0), 600)
 
 
 @runtime_checkable
@@ -97,6 +108,11 @@ class LoopMetrics:
         J = σ_e² + Q σ_u² + R σ_u̇² [rad²] (inf if unstable).
     closed_loop_stable : bool
         Nyquist count of the closed loop with exact delays.
+    sensitivity_peak : float
+        max|S(jω)| = max|1/(1 + L(jω))| over ``SENSITIVITY_OMEGA_RAD_S``
+        (0.05–50 rad/s), exact delays [-] (inf if unstable); 1/peak is the
+        smallest distance of L to −1. Large values mean a nearly unstable
+        resonance (the adaptation bounds it, ``PilotModel.sensitivity_peak_bound``).
     """
 
     crossover_rad_s: float
@@ -105,6 +121,7 @@ class LoopMetrics:
     std_control: float
     cost: float
     closed_loop_stable: bool
+    sensitivity_peak: float
 
     def to_dict(self) -> dict[str, float | bool | None]:
         """JSON-ready mapping; non-finite numbers become None."""
@@ -114,6 +131,8 @@ class LoopMetrics:
             value = float(getattr(self, key))
             out[key] = value if math.isfinite(value) else None
         out["closed_loop_stable"] = bool(self.closed_loop_stable)
+        peak = float(self.sensitivity_peak)
+        out["sensitivity_peak"] = peak if math.isfinite(peak) else None
         return out
 
 
@@ -194,6 +213,23 @@ def loop_variances(loop: LoopResponse, weights: np.ndarray, task: str,
     return var_e, var_u, var_du
 
 
+def sensitivity_peak(loop: LoopResponse, weights: np.ndarray, task: str) -> np.ndarray:
+    """Error-sensitivity peak max_ω |1/(1 + L(jω))| on ``loop.omega``, for weights (..., 3).
+
+    L = H_p·D·H_c as in :func:`loop_variances` (exact delays). The peak is
+    1/(smallest distance of the Nyquist curve 1 + L to 0), with the curve taken
+    as the polyline through the grid values: a resonance that passes close to
+    −1 between two grid points still shows (the error is second order in the
+    spacing, not first order as with the grid values alone, which an optimiser
+    can slip a resonance between). Build ``loop`` on ``SENSITIVITY_OMEGA_RAD_S``;
+    the result has the weights' leading shape.
+    """
+    z = 1.0 + loop.pilot(weights, task) * loop.plant
+    start, step = z[..., :-1], np.diff(z, axis=-1)
+    t = -np.real(start * np.conj(step)) / np.maximum(np.abs(step) ** 2, np.finfo(float).tiny)
+    return 1.0 / np.min(np.abs(start + np.clip(t, 0.0, 1.0) * step), axis=-1)
+
+
 def _margins(loop: LoopResponse, weights: np.ndarray, task: str) -> tuple[float, float]:
     """Bandwidth-setting gain crossover of L on the grid and its phase margin [rad/s, deg].
 
@@ -261,12 +297,14 @@ def evaluate_loop(
     crossover, margin = _margins(LoopResponse(aircraft, axis, pilot, cueing, MARGIN_OMEGA_RAD_S), w,
                                  task)
     if stable:
+        peak = float(sensitivity_peak(
+            LoopResponse(aircraft, axis, pilot, cueing, SENSITIVITY_OMEGA_RAD_S), w, task))
         var_e, var_u, var_du = loop_variances(signal, w, task, settings.signal.amplitudes_rad)
         cost = float(var_e + settings.Q * var_u + settings.R * var_du)
         std_e, std_u = math.degrees(math.sqrt(var_e)), math.sqrt(var_u)
     else:
-        cost = std_e = std_u = math.inf
-    return LoopMetrics(crossover, margin, std_e, std_u, cost, stable)
+        cost = std_e = std_u = peak = math.inf
+    return LoopMetrics(crossover, margin, std_e, std_u, cost, stable, peak)
 
 
 def pilot_response(

@@ -117,6 +117,18 @@ class PilotModel:
         0.11, 5.9, 0.005).
     visual_att_lag_s, visual_rate_lag_s : float
         First-order lag time constants of H_C,att and H_C,rate [s]; 0 = unity.
+    sensitivity_peak_bound : float
+        Upper bound on the error-sensitivity peak max|1/(1 + L(jω))| (0.05–50
+        rad/s, exact delays) of an adapted loop [-], in [1, 1e6]: the
+        "additional constraints" after the paper's Eq. 6 that keep the
+        optimisation inside the pilot's normal operation area. Default 10
+        (20 dB: L stays at least 0.1 from −1): a clearly resonant but not
+        nearly unstable loop. J sees the loop only at the multisine lines, and
+        without the bound the re-adapted pitch-maneuver simulator pilots put a
+        resonance with |S| ≈ 1000 between two lines. The real-flight adaptations
+        peak at 1.3–3.3 (visual and motion) and 7.7 (pitch visual only, at the
+        low-frequency end: W_C,att sits at the stability limit), so 10 leaves
+        them unchanged; 1e6 effectively removes the bound.
     """
 
     delay_s: float = 0.08
@@ -129,6 +141,7 @@ class PilotModel:
     scc_short_s: float = 0.005
     visual_att_lag_s: float = 0.0
     visual_rate_lag_s: float = 0.0
+    sensitivity_peak_bound: float = 10.0
 
     def __post_init__(self) -> None:
         require_range("delay_s", self.delay_s, 0.0, 1.0, error=PilotParameterError)
@@ -144,6 +157,8 @@ class PilotModel:
             require_positive(name, getattr(self, name), PilotParameterError)
         for name in ("visual_att_lag_s", "visual_rate_lag_s"):
             require_range(name, getattr(self, name), 0.0, 10.0, error=PilotParameterError)
+        require_range("sensitivity_peak_bound", self.sensitivity_peak_bound, 1.0, 1e6,
+                      error=PilotParameterError)
 
     # Rational parts of the channels, as python-control objects.
     @property

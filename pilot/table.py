@@ -86,12 +86,12 @@ def _number(value: object, fmt: str) -> str:
 
 
 def format_table(rows: list[dict[str, object]]) -> str:
-    """A readable side-by-side text table: ours | paper | distance."""
+    """A readable side-by-side text table: ours | paper | distance | our |S| peak."""
     head = (f"{'task':<12}{'axis':<6}{'feedback':<14}"
             f"{'W_att':>6}{'W_rate':>7}{'W_SCC':>6}{'std°':>6}{'ω_c':>6}{'φ_m°':>6}  |"
             f"{'W_att':>6}{'W_rate':>7}{'W_SCC':>6}{'std°':>6}{'ω_c':>6}{'φ_m°':>6}  |"
-            f"{'Δω_c%':>7}{'Δφ_m°':>7}{'ΔW%':>6}")
-    lines = [f"{'':<32}{'cuebench':^43}  |{'paper (Table 1)':^37}  |{'distance':^20}", head,
+            f"{'Δω_c%':>7}{'Δφ_m°':>7}{'ΔW%':>6}  |{'|S|max':>7}")
+    lines = [f"{'':<32}{'cuebench':^43}  |{'paper (Table 1)':^37}  |{'distance':^20}  |", head,
              "-" * len(head)]
     for row in rows:
         def cells(source: Mapping[str, object] | None) -> str:
@@ -104,9 +104,10 @@ def format_table(rows: list[dict[str, object]]) -> str:
                     f"{_number(source['phase_margin_deg'], '6.1f')}")
         stable = "" if row["closed_loop_stable"] else "  (unstable)"
         d = row["distance"]
-        dist = "" if d is None else (
+        dist = " " * 20 if d is None else (
             f"{_number(None if d['crossover_rel'] is None else 100 * d['crossover_rel'], '7.1f')}"
             f"{_number(d['phase_margin_deg'], '7.1f')}{100 * d['weights_rel']:6.0f}")
         lines.append(f"{row['task']:<12}{row['axis']:<6}{row['feedback']:<14}"
-                     f"{cells(row)}  |{cells(row['paper'])}  |{dist}{stable}")
+                     f"{cells(row)}  |{cells(row['paper'])}  |{dist}  |"
+                     f"{_number(row.get('sensitivity_peak'), '7.2f')}{stable}")
     return "\n".join(lines)

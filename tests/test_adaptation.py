@@ -8,7 +8,7 @@ import pytest
 from pilot.adaptation import WEIGHT_BOUND, adapt_weights
 from pilot.aircraft import AXES, TASKS, load_aircraft
 from pilot.calibration import optimality_weights_qr
-from pilot.loop import evaluate_loop
+from pilot.loop import LoopResponse, evaluate_loop
 from pilot.paper_table import paper_row
 from pilot.pilot_model import PilotParameterError, PilotWeights
 
@@ -22,6 +22,70 @@ def flyer():
 def adapted(flyer):
     return {(axis, task, fb): adapt_weights(flyer, axis, task, fb)
             for axis in AXES for task in TASKS for fb in ("visual", "visual-motion")}
+
+
+#: Adapted real-flight weights (W_C_att, W_C_rate, W_SCC) recorded before the
+#: sensitivity-peak bound was added (commit a035ea5): the bound must not move them.
+UNBOUNDED_REAL_FLIGHT_WEIGHTS = {
+    ("pitch", "disturbance", "visual"): (0.699736, 0.459491, 0.0),
+    ("pitch", "disturbance", "visual-motion"): (1.101940, 0.0, 0.526919),
+    ("pitch", "maneuver", "visual"): (0.699736, 0.496891, 0.0),
+    ("pitch", "maneuver", "visual-motion"): (1.655454, 0.158733, 0.722605),
+    ("roll", "disturbance", "visual"): (1.420586, 0.726719, 0.0),
+    ("roll", "disturbance", "visual-motion"): (1.832060, 0.0, 0.751951),
+    ("roll", "maneuver", "visual"): (2.009896, 0.745164, 0.0),
+    ("roll", "maneuver", "visual-motion"): (4.254074, 0.423580, 1.976515),
+}
+
+
+@pytest.mark.parametrize(("condition", "golden"), UNBOUNDED_REAL_FLIGHT_WEIGHTS.items(),
+                         ids=lambda v: "-".join(v) if isinstance(v[0], str) else "")
+def test_sensitivity_bound_is_inactive_in_real_flight(flyer, adapted, condition, golden):
+    """The bound (default 10) leaves the real-flight optima where they were.
+
+    Tolerance 2e-3: twice Nelder–Mead's ``xatol``.
+    """
+    result = adapted[condition]
+    np.testing.assert_allclose(result.weights.array, golden, atol=2e-3)
+    assert result.metrics.sensitivity_peak < 0.8 * flyer.pilot.sensitivity_peak_bound
+
+
+@pytest.fixture(scope="module")
+def pitch_maneuver_cw2():
+    from washout.washout_tuning import simulator_conditions
+
+    return simulator_conditions("maneuver")["cw2"]
+
+
+def test_sensitivity_bound_holds_on_the_pitch_maneuver_cw2_simulator(flyer, pitch_maneuver_cw2):
+    """Without the bound the re-adapted pilot hides a near-unstable resonance between
+    two multisine lines (|S| ≈ 1000 at 7.55 rad/s); with it the peak is at the bound.
+
+    Checked on the metric's grid and with an independent 200 001-point evaluation of
+    max|1/(1 + L)| (1 % for the grid).
+    """
+    bound = flyer.pilot.sensitivity_peak_bound
+    unbounded = dataclasses.replace(flyer.pilot, sensitivity_peak_bound=1e6)
+    omega = np.logspace(np.log10(0.05), np.log10(50.0), 200_001)
+    dense = LoopResponse(flyer, "pitch", None, pitch_maneuver_cw2, omega)
+    peaks = {}
+    for name, pilot in (("bounded", None), ("unbounded", unbounded)):
+        result = adapt_weights(flyer, "pitch", "maneuver", "visual-motion", pilot=pilot,
+                               cueing=pitch_maneuver_cw2)
+        assert result.metrics.closed_loop_stable
+        open_loop = dense.pilot(result.weights.array, "maneuver") * dense.plant
+        peaks[name] = (result.metrics.sensitivity_peak,
+                       float(np.max(np.abs(1.0 / (1.0 + open_loop)))), result.metrics.cost)
+    assert peaks["unbounded"][1] > 10 * bound
+    assert peaks["bounded"][0] <= bound
+    assert peaks["bounded"][1] <= 1.01 * bound
+    assert peaks["bounded"][0] > 0.99 * bound  # active: J pulls the loop onto the bound
+    assert peaks["unbounded"][2] < peaks["bounded"][2]
+
+
+def test_sensitivity_bound_is_validated():
+    with pytest.raises(PilotParameterError, match="sensitivity_peak_bound"):
+        dataclasses.replace(load_aircraft().pilot, sensitivity_peak_bound=0.5)
 
 
 def test_pitch_disturbance_motion_lowers_error_and_raises_phase_margin(adapted):

@@ -6,7 +6,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from pilot.aircraft import load_aircraft
-from pilot.loop import evaluate_loop, pilot_response
+from pilot.loop import SENSITIVITY_OMEGA_RAD_S, evaluate_loop, pilot_response
 from pilot.paper_table import paper_table1
 from pilot.pilot_model import PilotParameterError, PilotWeights
 
@@ -50,7 +50,7 @@ def test_table1_pitch_maneuver_visual_row_is_unstable(flyer):
     # so the Nyquist plot cannot encircle −1: the published row is unstable.
     metrics = evaluate_loop(flyer, "pitch", "maneuver", PilotWeights(0.1, 0.273, 0.0))
     assert not metrics.closed_loop_stable
-    assert metrics.to_dict()["cost"] is None
+    assert metrics.to_dict()["cost"] is None and metrics.to_dict()["sensitivity_peak"] is None
 
 
 def test_disturbance_pilot_response_is_eq6(flyer):
@@ -144,6 +144,31 @@ def test_several_crossings_take_the_lowest_falling_one(flyer):
     _, least_pm, _, _, least_wgc, _ = control.stability_margins(
         control.frd(response * hc, omega))
     assert least_wgc > 9.0 and least_pm < metrics.phase_margin_deg
+
+
+def test_sensitivity_peak_matches_brute_force(flyer):
+    """max|1/(1 + L)| against L built independently with python-control on a fine grid.
+
+    Pitch disturbance, W = (1.5, 0.2, 0.7): stable, a resonance of |S| ≈ 13 near
+    8.9 rad/s, i.e. above the default bound. The metric (1.2 % grid, polyline)
+    must agree with a 400 001-point evaluation within 1 %.
+    """
+    w = PilotWeights(1.5, 0.2, 0.7)
+    p = flyer.pilot
+    s = control.tf("s")
+    rational = ((w.W_C_att * p.visual_attitude + w.W_C_rate * s * p.visual_rate
+                 + w.W_SCC * s**2 * p.semicircular_canals)
+                * p.neuromotor_filter * flyer.transfer_function("pitch"))
+    omega = np.logspace(np.log10(0.05), np.log10(50.0), 400_001)
+    open_loop = rational(1j * omega) * np.exp(-1j * omega * p.delay_s)  # exact delay
+    brute = np.max(np.abs(1.0 / (1.0 + open_loop)))
+    metrics = evaluate_loop(flyer, "pitch", "disturbance", w)
+    assert metrics.closed_loop_stable and brute > 10.0
+    assert_allclose(metrics.sensitivity_peak, brute, rtol=0.01)
+    assert metrics.to_dict()["sensitivity_peak"] == metrics.sensitivity_peak
+    # The metric's grid spans 0.05–50 rad/s with a few hundred points.
+    assert SENSITIVITY_OMEGA_RAD_S[0] == pytest.approx(0.05)
+    assert SENSITIVITY_OMEGA_RAD_S[-1] == pytest.approx(50.0)
 
 
 @pytest.mark.parametrize(("cueing", "match"), [

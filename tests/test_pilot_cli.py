@@ -10,7 +10,7 @@ from pilot.aircraft import load_aircraft
 from pilot.parameter_files import parameters_to_mapping
 
 METRIC_KEYS = {"crossover_rad_s", "phase_margin_deg", "std_error_deg", "cost",
-               "closed_loop_stable", "weights"}
+               "closed_loop_stable", "sensitivity_peak", "weights"}
 
 
 def _json(capsys, argv):
