@@ -4,7 +4,7 @@ Names are imported on first use (PEP 562), so that ``cuebench --help``, whose
 entry point lives in this package, does not pay for importing MuJoCo.
 """
 
-import importlib
+from pilot.lazy_exports import lazy_getattr
 
 #: Public name → defining module.
 _EXPORTS = {
@@ -43,7 +43,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(f"module 'bench' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _EXPORTS)

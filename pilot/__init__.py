@@ -5,6 +5,7 @@ depends on this one: :class:`InputError`, parameter files, atomic writes.
 """
 
 from pilot.flight_file import FlightFileError, FlightRecord, read_flight_file, write_flight_file
+from pilot.lazy_exports import lazy_getattr
 from pilot.parameter_files import ParameterFileError, load_parameters, save_parameters
 from pilot.validation import InputError
 
@@ -43,12 +44,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'pilot' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)
 
 
 __all__ = [

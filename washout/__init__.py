@@ -4,7 +4,7 @@ The names load on first use (PEP 562): the washout imports python-control,
 scipy and numba, and ``cuebench --help`` must stay fast.
 """
 
-import importlib
+from pilot.lazy_exports import lazy_getattr
 
 _LAZY = {
     "ClassicalWashout": "washout.classical_washout",
@@ -34,10 +34,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'washout' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _LAZY)
 
 
 __all__ = list(_LAZY)
