@@ -53,7 +53,13 @@ from bench.loads import MemberLoads, head_acceleration
 from bench.parallel import INTERRUPTED, Interrupted, TaskOutcome, run_parallel
 from bench.physics import BenchPhysics, worker_bench
 from bench.rerun_log import RrdRecorder
-from bench.safety import SafetyHook, SafetyParameters, followable
+from bench.safety import (
+    SafetyHook,
+    SafetyParameters,
+    followable,
+    park_pose_lengths,
+    park_profile,
+)
 from bench.scenario import Hook, Scenario
 from bench.task_cache import TaskCache
 from bench.trajectory_driver import TrajectoryDriver, interpolate_poses
@@ -64,6 +70,7 @@ from models.kinematics import (
     inverse_kinematics,
     leg_velocities,
 )
+from models.mjcf_model import MjcfSettings
 from pilot.atomic_write import discard_partial
 from pilot.validation import InputError, require_positive, require_range
 from washout.simulator_trajectory import SimulatorTrajectory
@@ -217,6 +224,11 @@ class CampaignSettings:
     control_period_s : float
         Period of the servo commands and of the safety monitors [s]: 1 kHz, the rate of
         a motion base's servo loop and safety checks.
+    park_settle_s : float
+        A run with the safety system lasts at least this long past the end of the
+        slowest response that can follow its fault [s]: 0.2 s, some twenty servo lags
+        (kv / kp ≈ 9 ms), for the legs to come to rest on their park lengths (or settle
+        on their cushions) before the parked check.
     safety : SafetyParameters
         The safety system's thresholds and response.
     limits : ScenarioLimits
@@ -227,6 +239,7 @@ class CampaignSettings:
     duration_s: float = 3.0
     unguarded_duration_s: float = 6.0
     control_period_s: float = 0.001
+    park_settle_s: float = 0.2
     safety: SafetyParameters = field(default_factory=SafetyParameters)
     limits: ScenarioLimits = field(default_factory=ScenarioLimits)
 
@@ -239,6 +252,7 @@ class CampaignSettings:
                       120.0, error=CampaignError)
         require_range("control_period_s", self.control_period_s, 0.0, 0.05, open_low=True,
                       error=CampaignError)
+        require_range("park_settle_s", self.park_settle_s, 0.0, 5.0, error=CampaignError)
 
 
 @dataclass(frozen=True)
@@ -297,10 +311,11 @@ class ScenarioResult:
     """What one scenario gave: detection, peak loads, verdict (times on the run's clock).
 
     Forces in N, accelerations in m/s², lengths in m, times in s. ``manifest_s`` is when
-    the fault became visible to a motion monitor (its onset, except for a valve-0 whose
-    command had not yet moved away), ``detection_latency_s`` the time from then to the
-    trip. ``checks`` maps each of :data:`CHECKS` to pass (True) or fail; ``error`` is set
-    when the run raised.
+    the fault showed: its onset, except for a valve-0 or a frozen reading, which show
+    when they have moved the leg off its command by a motion monitor's threshold
+    (:func:`_shown_s`); ``detection_latency_s`` is the time from then to the trip (0 for
+    a trip before it showed). ``checks`` maps each of :data:`CHECKS` to pass (True) or
+    fail; ``error`` is set when the run raised.
     """
 
     name: str
@@ -361,46 +376,71 @@ def select_phases(
     trajectories: Trajectories,
     leg: int,
     settings: CampaignSettings | None = None,
+    fault: Fault | None = None,
 ) -> tuple[TrajectoryPhase, TrajectoryPhase]:
     """The two most demanding moments of the trajectories for a fault on ``leg``.
 
-    ``fast``: where the leg travels furthest within one unguarded run from the onset (a
-    lock or a collapse departs most from the command there, and a runaway has the most
-    command to fight). ``far``: where the leg is furthest from its neutral length, at the
-    end of a stroke (closest to a stop, about to reverse). Only trajectories that the
+    ``fast``: where the fault departs the leg furthest from its command within one
+    unguarded run from the onset. For most faults that is where the leg travels furthest
+    (a collapse departs most from the command there, and a runaway has the most command
+    to fight). A valve-0 (``fault``) locks the leg where it is, creeping at its null-bias
+    speed in its direction: its departure is the command's travel less that creep, so the
+    moment depends on the creep's direction (:func:`_travel`). ``far``: where the leg is
+    furthest from its neutral length, at the end of a stroke (closest to a stop, about to
+    reverse). For a valve-0 only moments where the lock matters count for ``far``: the
+    command leaves the locked leg by more than the uncommanded-motion limit (plus the most
+    the locked oil column yields, the force rating over the servo stiffness) within one
+    unguarded run. A lock held where the flight then holds the leg too does no harm and
+    tests no monitor; where no moment qualifies, the plain ``far`` stands (and the
+    scenario's verdict shows that the fault did not matter). Only trajectories that the
     healthy base can follow count (:func:`bench.safety.followable`), and only moments
     with ``lead_s`` before and the rest of the run after them inside their trajectory;
     ``far`` is taken at least one run length away from ``fast`` when the trajectory
     allows.
     """
     settings = settings or CampaignSettings()
-    candidates: dict[str, list[tuple[float, str, float]]] = {"fast": [], "far": []}
+    lock = fault is not None and fault.type == "valve-0"
+    creep = fault.direction * fault.creep_velocity_m_s if lock else 0.0
+    harm = settings.limits.uncommanded_motion_m + (
+        geometry.actuator_force_rating_n / MjcfSettings().servo_stiffness_n_m)
+    window = settings.unguarded_duration_s - settings.lead_s
+    # Each candidate: (whether the fault matters there, its measure, trajectory, time).
+    candidates: dict[str, list[tuple[bool, float, str, float]]] = {"fast": [], "far": []}
     for name, t, lengths, _speeds, valid in _followed(geometry, trajectories, settings):
-        travel = _travel(lengths[:, leg], t, settings.unguarded_duration_s - settings.lead_s)
+        travel = _travel(lengths[:, leg], t, window, creep)
         excursion = np.abs(lengths[:, leg] - geometry.neutral_leg_lengths_m[leg])
         fast = int(np.argmax(np.where(valid, travel, -np.inf)))
         apart = valid & (np.abs(t - t[fast]) >= settings.duration_s)
+        if lock and np.any(apart & (travel > harm)):
+            apart &= travel > harm
+        elif lock and np.any(valid & (travel > harm)):
+            apart = valid & (travel > harm)
         far = int(np.argmax(np.where(apart if np.any(apart) else valid, excursion, -np.inf)))
-        candidates["fast"].append((float(travel[fast]), name, float(t[fast])))
-        candidates["far"].append((float(excursion[far]), name, float(t[far])))
+        matters = not lock or bool(travel[far] > harm)
+        candidates["fast"].append((True, float(travel[fast]), name, float(t[fast])))
+        candidates["far"].append((matters, float(excursion[far]), name, float(t[far])))
     if not candidates["fast"]:
         raise CampaignError(
             f"no trajectory is both longer than one fault run ({settings.duration_s:g} s) "
             "and followable by the base inside its stroke, velocity and safety margins"
         )
-    best = {phase: max(found, key=lambda item: item[0]) for phase, found in candidates.items()}
+    best = {phase: max(found, key=lambda item: item[:2]) for phase, found in candidates.items()}
     return tuple(  # type: ignore[return-value]
-        TrajectoryPhase(phase, best[phase][2], best[phase][1]) for phase in ("fast", "far")
+        TrajectoryPhase(phase, best[phase][3], best[phase][2]) for phase in ("fast", "far")
     )
 
 
-def _travel(lengths_m: np.ndarray, t_s: np.ndarray, window_s: float) -> np.ndarray:
-    """For each sample, the furthest the leg gets from its length there within
-    ``window_s`` after it [m] (the window is cut at the trajectory's end)."""
-    steps = max(1, round(window_s / float(np.median(np.diff(t_s)))))
+def _travel(lengths_m: np.ndarray, t_s: np.ndarray, window_s: float,
+            creep_m_s: float = 0.0) -> np.ndarray:
+    """For each sample, the furthest the leg's command gets within ``window_s`` after it
+    from a leg held at its length there and moving at ``creep_m_s`` [m] (0: the leg's
+    travel; the window is cut at the trajectory's end)."""
+    dt = float(np.median(np.diff(t_s)))
+    steps = max(1, round(window_s / dt))
     padded = np.concatenate([lengths_m, np.full(steps, np.nan)])
     ahead = np.lib.stride_tricks.sliding_window_view(padded, steps + 1)[: len(lengths_m)]
-    return np.nanmax(np.abs(ahead - lengths_m[:, None]), axis=1)
+    held = lengths_m[:, None] + creep_m_s * dt * np.arange(steps + 1)
+    return np.nanmax(np.abs(ahead - held), axis=1)
 
 
 def _followed(geometry: HexapodGeometry, trajectories: Trajectories,
@@ -462,8 +502,9 @@ def scenario_matrix(
 
     By default the faults are every type × every leg, set in ``lead_s`` into the run,
     extending in the ``fast`` phase and retracting in the ``far`` one so both directions
-    are covered on every leg; a position-sensor fault freezes on legs 0 and 3, drifts on
-    1 and 4 and jumps on 2 and 5. A ``supply-loss`` is one fault of the whole base, run
+    are covered on every leg (a valve-0's phases are chosen for its creep's direction,
+    :func:`select_phases` with the fault); a position-sensor fault freezes on legs 0 and
+    3, drifts on 1 and 4 and jumps on 2 and 5. A ``supply-loss`` is one fault of the whole base, run
     at the phases of :func:`select_system_phases` (two per followable trajectory); a
     ``double`` is a set of pairs that covers every leg in ``legs``
     (:func:`bench.faults.sample_double_faults` with ``seed``), run at both phases of the
@@ -487,8 +528,15 @@ def scenario_matrix(
         fault.check_within(settings.duration_s)
     per_leg = [f for f in faults if f.type != "supply-loss"]
     system = [f for f in faults if f.type == "supply-loss"]
-    phases = {leg: select_phases(geometry, trajectories, leg, settings)
-              for leg in dict.fromkeys(f.leg for f in per_leg)}
+    found: dict[tuple, tuple[TrajectoryPhase, TrajectoryPhase]] = {}
+
+    def phases(fault: Fault) -> tuple[TrajectoryPhase, TrajectoryPhase]:
+        lock = fault if fault.type == "valve-0" else None
+        key = (fault.leg, None if lock is None else lock.direction * lock.creep_velocity_m_s)
+        if key not in found:
+            found[key] = select_phases(geometry, trajectories, fault.leg, settings, lock)
+        return found[key]
+
     system_phases = select_system_phases(geometry, trajectories, settings) if system else ()
     scenarios = []
     for enabled in safety:
@@ -496,7 +544,7 @@ def scenario_matrix(
             for fault in per_leg:
                 if not declared and fault.type != "double":
                     fault = dataclasses.replace(fault, direction=1 if index == 0 else -1)
-                scenarios.append(FaultScenario(fault, phases[fault.leg][index], enabled))
+                scenarios.append(FaultScenario(fault, phases(fault)[index], enabled))
         scenarios += [FaultScenario(fault, phase, enabled)
                       for fault in system for phase in system_phases]
     names = [s.name for s in scenarios]
@@ -533,7 +581,6 @@ class _ScenarioTask:
     poses: np.ndarray
     rrd_path: str | None
     duration_s: float
-    manifest_s: float | None
 
 
 def _segment(trajectory: SimulatorTrajectory, start_s: float, times_s: np.ndarray,
@@ -563,9 +610,13 @@ def _task(
 ) -> _ScenarioTask:
     """Cut the scenario's segment out of its trajectory (run time 0 = its start).
 
-    The run lasts ``duration_s`` (``unguarded_duration_s`` without the safety system, as
-    far as the trajectory goes) after the fault becomes visible (:func:`_manifest_time`;
-    a valve-0 may lie hidden until its command moves on), at most twice that.
+    Without the safety system the run lasts ``unguarded_duration_s`` (as far as the
+    trajectory goes) after the fault is expected to show (:func:`_manifest_time`; a
+    valve-0 may lie hidden until its command moves on), at most twice that. With it, the
+    run lasts ``duration_s`` and at least until the response has had its time: the
+    expected showing, the latency bound, the slowest park that can follow
+    (:func:`_response_end_s`) and ``park_settle_s``; it never goes past the trajectory's end
+    (a park cut short fails the verdict).
     """
     fault = scenario.fault.check_within(settings.duration_s)
     mapping = _as_mapping(trajectories)
@@ -582,22 +633,52 @@ def _task(
             f"[{t[0]:g}, {t[-1]:g}] s"
         )
     period = settings.control_period_s
-    duration = settings.duration_s
-    if not scenario.safety_enabled:
-        duration = max(min(settings.unguarded_duration_s, t[-1] - start), duration)
-    longest = min(2.0 * duration, t[-1] - start)
+    unguarded = max(min(settings.unguarded_duration_s, t[-1] - start), settings.duration_s)
+    longest = min(2.0 * unguarded, t[-1] - start)
     instants = start + period * np.arange(1, math.floor(longest / period + 1e-9) + 1)
     lengths = inverse_kinematics(geometry, _segment(trajectory, start, instants,
                                                     settings.lead_s))
     manifest = _manifest_time(fault, lengths, settings)
-    if manifest is not None:
-        duration = min(duration + manifest - fault.time_s, longest)
+    if not scenario.safety_enabled:
+        duration = unguarded if manifest is None else unguarded + manifest - fault.time_s
+    else:
+        shown = fault.time_s if manifest is None else manifest
+        trip = shown + settings.limits.fault_latency_bound_s(fault)
+        duration = max(settings.duration_s, _response_end_s(
+            fault, lengths, shown, trip, geometry, settings) + settings.park_settle_s)
+    duration = min(duration, longest)
     end = start + duration
     times = np.concatenate([[start], t[(t > start) & (t < end)], [end]])
     rrd = None if rrd_dir is None else str(Path(rrd_dir) / f"{scenario.name}.rrd")
     return _ScenarioTask(scenario, geometry, settings, times,
                          _segment(trajectory, start, times, settings.lead_s), rrd,
-                         duration, manifest)
+                         duration)
+
+
+def _response_end_s(fault: Fault, lengths_m: np.ndarray, first_s: float, last_s: float,
+                    geometry: HexapodGeometry, settings: CampaignSettings) -> float:
+    """The latest the safety system's response ends [s, run clock] after a trip between
+    ``first_s`` and ``last_s``: the park profile (:func:`bench.safety.park_profile`) from
+    the commanded legs at the trip (``lengths_m`` (M, 6) at the end of each control
+    period) to the park lengths, or after a supply loss the metered descent to the
+    stroke's minimum; plus the time to travel the uncommanded-motion limit at that speed
+    (the legs at the trip may be that far from their commands)."""
+    safety, period = settings.safety, settings.control_period_s
+    if fault.type == "supply-loss":
+        target = np.full(names.LEG_COUNT, geometry.leg_min_length_m)
+        speed = safety.descent_velocity_m_s
+    else:
+        target, speed = park_pose_lengths(geometry, safety), safety.park_velocity_m_s
+    rates = np.gradient(lengths_m, period, axis=0)
+    first = min(max(round(first_s / period) - 1, 0), len(lengths_m) - 1)
+    last = min(max(round(last_s / period) - 1, first), len(lengths_m) - 1)
+    latest = 0.0
+    for k in [*range(first, last, max(1, round(0.01 / period))), last]:
+        start_rates = np.zeros(names.LEG_COUNT) if fault.type == "supply-loss" else rates[k]
+        profile = park_profile(lengths_m[k], start_rates, target, speed,
+                               safety.park_acceleration_m_s2)
+        latest = max(latest, (k + 1) * period + profile.duration_s)
+    return latest + settings.limits.uncommanded_motion_m / speed
 
 
 def _judge(
@@ -612,8 +693,10 @@ def _judge(
     rating = physics.force_rating_n
     low, high = physics.stroke_limits_m()
     trip = None if safety is None else safety.trip
-    manifest = task.manifest_s
-    latency = None if trip is None or manifest is None else max(trip.time_s - manifest, 0.0)
+    manifest = _shown_s(task.scenario.fault, log, driver, physics.timestep_s,
+                        None if trip is None else trip.time_s, settings)
+    latency = None if trip is None else max(trip.time_s - (
+        trip.time_s if manifest is None else manifest), 0.0)
     head = _low_pass(head_acceleration(log), limits.head_acceleration_filter_hz,
                      settings.control_period_s)
     n = loads.count
@@ -655,35 +738,93 @@ def _judge(
     }
 
 
+def _hidden(fault: Fault) -> bool:
+    """A valve-0 holds its leg where it is asked to be, a frozen length reading leaves it
+    where its load holds it: both hide until the command or the load moves on."""
+    return fault.type == "valve-0" or (fault.type == "position-sensor"
+                                       and fault.sensor_mode == "freeze")
+
+
+def _visible(departure_m: np.ndarray, velocity_m_s: np.ndarray,
+             settings: CampaignSettings) -> np.ndarray:
+    """Where a leg's departure from its command is visible to the motion monitors.
+
+    ``departure_m`` and ``velocity_m_s`` (M,) are its length and velocity off the command.
+    Visible: off by more than the smaller of the servo and platform tracking thresholds,
+    or by more than the velocity-tracking threshold, on as many consecutive control
+    periods as a monitor needs to confirm a trip (``confirmation_time_s`` plus the first
+    period); the flag is set on the first of them.
+    """
+    safety = settings.safety
+    position = min(safety.tracking_error_limit_m, safety.platform_tracking_limit_m)
+    over = (np.abs(departure_m) > position) | (
+        np.abs(velocity_m_s) > safety.velocity_tracking_limit_m_s)
+    need = round(safety.confirmation_time_s / settings.control_period_s) + 1
+    if need <= 1 or over.size == 0:
+        return over
+    padded = np.concatenate([over, np.ones(need - 1, dtype=bool)])  # cut by the run's end
+    return np.lib.stride_tricks.sliding_window_view(padded, need).all(axis=1)
+
+
 def _manifest_time(fault: Fault, lengths_m: np.ndarray,
                    settings: CampaignSettings) -> float | None:
-    """When the fault becomes visible to a motion monitor [s, run clock].
+    """When the fault is expected to show [s, run clock]: the run's length is set by it.
 
-    A runaway or a loss of pressure moves the leg at once: its onset. A valve-0 locks
-    the leg where it is asked to be; it shows, and matters, only once the command moves
-    on, by the tracking threshold in length or in velocity. None if it never does.
-
-    A frozen length reading, like a valve-0, shows only once the command moves on. A
-    double fault shows when its first component does.
+    A runaway, a loss of pressure, a supply loss and a drifting or jumping reading act
+    at once: their onset. A valve-0 holds its leg at its length at the onset, creeping at
+    ``direction · creep_velocity_m_s``; it shows once the command has left that
+    (:func:`_visible`). None if it never does. A frozen length reading shows when the
+    leg's load changes, which the commands do not tell: its onset. A double fault shows
+    when its first component does.
 
     ``lengths_m`` (M, 6) are the commanded leg lengths at the end of each control period.
     """
     if fault.type == "double":
         shown = [_manifest_time(part, lengths_m, settings) for part in fault.components]
         return min((t for t in shown if t is not None), default=None)
-    frozen = fault.type == "position-sensor" and fault.sensor_mode == "freeze"
-    if fault.type != "valve-0" and not frozen:
+    if fault.type != "valve-0":
         return fault.time_s
     period = settings.control_period_s
     lengths = lengths_m[:, fault.leg]
     onset = min(max(round(fault.time_s / period) - 1, 0), len(lengths) - 1)
+    creep = fault.direction * fault.creep_velocity_m_s
+    held = lengths[onset] + creep * period * (np.arange(len(lengths)) - onset)
     rate = np.diff(lengths, prepend=lengths[0]) / period
-    shown = (np.abs(lengths - lengths[onset]) > settings.safety.tracking_error_limit_m) | (
-        np.abs(rate) > settings.safety.velocity_tracking_limit_m_s
-    )
+    shown = _visible(lengths - held, rate - creep, settings)
     shown[:onset] = False
     index = np.flatnonzero(shown)
     return None if index.size == 0 else max(float((index[0] + 1) * period), fault.time_s)
+
+
+def _shown_s(fault: Fault, log: BenchLog, driver: TrajectoryDriver, timestep_s: float,
+             trip_s: float | None, settings: CampaignSettings) -> float | None:
+    """When the fault showed on the run [s, run clock], the instant its detection
+    latency counts from.
+
+    An active fault (a runaway, a loss of pressure, a supply loss, a drifting or jumping
+    reading) shows at its onset. A hidden one (a valve-0, a frozen reading) shows when it
+    has moved its leg off the command far enough for a motion monitor to see it
+    (:func:`_visible`, on the leg's measured length and velocity against its command),
+    before the trip: until then the leg does what a healthy servo would within the
+    monitors' thresholds, and the fault has done no harm (the harm after it is bounded by
+    the uncommanded-motion limit). None if it never showed before the trip (or the end).
+    A double fault shows when its first component does.
+    """
+    if fault.type == "double":
+        shown = [_shown_s(part, log, driver, timestep_s, trip_s, settings)
+                 for part in fault.components]
+        return min((t for t in shown if t is not None), default=None)
+    if not _hidden(fault):
+        return fault.time_s
+    ends = log.time_s + timestep_s  # the instant each row's readings were taken
+    count = ends.size
+    departure = log.leg_lengths_m[:, fault.leg] - driver.period_end_lengths_m[:count, fault.leg]
+    velocity = (log.leg_velocities_m_s[:, fault.leg]
+                - driver.period_end_rates_m_s[:count, fault.leg])
+    before = (ends >= fault.time_s - 1e-9) & (
+        ends <= (np.inf if trip_s is None else trip_s) + 1e-9)
+    shown = np.flatnonzero(_visible(departure, velocity, settings) & before)
+    return None if shown.size == 0 else float(ends[shown[0]])
 
 
 def _commanded(log: BenchLog, safety: SafetyHook | None, driver: TrajectoryDriver,

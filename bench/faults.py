@@ -80,6 +80,7 @@ __all__ = [
     "FaultError",
     "FaultHook",
     "FaultList",
+    "actuator_pressure_fractions",
     "components",
     "faulted_legs",
     "faulted_velocity_commands",
@@ -275,6 +276,21 @@ def supply_pressure_fraction(fault: Fault, time_s: float) -> float:
     return 1.0
 
 
+def actuator_pressure_fractions(fault: Fault, time_s: float) -> np.ndarray:
+    """The supply pressure at each actuator (6,), as a fraction of nominal, at ``time_s``.
+
+    1 except, once the fault is active, at a leg that loses pressure (and at every leg
+    after a supply loss): ``residual_force_fraction`` there. What the actuators' own
+    pressure transducers read (a hydraulic motion base measures each actuator's chamber
+    pressures, for its pressure-feedback loop and its load monitoring).
+    """
+    out = np.ones(LEG_COUNT)
+    if fault.is_active(time_s):
+        for leg, scale in force_scales(fault).items():
+            out[leg] = scale
+    return out
+
+
 def sensor_error_m(fault: Fault, time_s: float, length_m: float, frozen_m: float) -> float:
     """Error of a failed length transducer, reading − true length [m] (0 before the onset).
 
@@ -404,8 +420,8 @@ class FaultHook(Hook):
 
     Once the safety system has isolated a faulted leg (``isolated`` holds it), the faulty
     valve, supply or transducer is cut off from the cylinder and the fault no longer acts
-    on it. :meth:`length_readings` and :meth:`supply_pressure` are what the safety
-    system's sensors read.
+    on it. :meth:`length_readings`, :meth:`supply_pressure` and :meth:`actuator_pressures`
+    are what the safety system's sensors read.
     """
 
     def __init__(self, fault: Fault, isolated: set[int]) -> None:
@@ -443,3 +459,8 @@ class FaultHook(Hook):
     def supply_pressure(self, physics: BenchPhysics) -> float:
         """The supply pressure over its nominal value."""
         return supply_pressure_fraction(self.fault, physics.time_s - physics.timestep_s + 1e-9)
+
+    def actuator_pressures(self, physics: BenchPhysics) -> np.ndarray:
+        """The supply pressure at each actuator over its nominal value (6,)."""
+        return actuator_pressure_fractions(self.fault,
+                                           physics.time_s - physics.timestep_s + 1e-9)

@@ -23,7 +23,11 @@ real controller has:
   see nothing (a drift or a jump that the servo follows);
 - supply pressure, the pressure monitor: the hydraulic supply pressure (or the power of
   the pump and servo amplifiers) as a fraction of nominal, below
-  ``supply_pressure_limit_fraction``.
+  ``supply_pressure_limit_fraction``;
+- actuator pressure: the supply pressure at each actuator, from the actuator's own
+  pressure transducers, below the same fraction. It sees a leg that loses its pressure at
+  once, whatever that leg carries: the motion monitors see it only once the leg has sagged
+  (a leg that carries little of the cab sags slowly, while the other five hold the cab).
 
 A monitor trips when its condition has held for ``confirmation_time_s`` (a debounce
 that keeps single noisy samples from latching a fault). The detection latency of a
@@ -99,7 +103,7 @@ __all__ = [
 #: Names of the monitors, in the order they are evaluated.
 MONITORS: tuple[str, ...] = (
     "tracking", "velocity_tracking", "leg_position", "leg_velocity", "acceleration",
-    "platform_tracking", "supply_pressure",
+    "platform_tracking", "supply_pressure", "actuator_pressure",
 )
 #: The monitors of the whole base (no leg to blame).
 _BASE_MONITORS = ("acceleration", "supply_pressure")
@@ -152,9 +156,10 @@ class SafetyParameters:
         exceeds this [m]. 5 mm, as the servo tracking limit: the healthy servo's error is
         the same whichever way the length is measured.
     supply_pressure_limit_fraction : float
-        Trip when the supply pressure falls below this fraction of nominal. 0.6: below
-        it the servos can no longer hold the full load at the rated force (force ∝
-        pressure), and far below the normal ripple of a pressure-compensated pump.
+        Trip when the supply pressure, or the pressure at one actuator, falls below this
+        fraction of nominal. 0.6: below it the servos can no longer hold the full load at
+        the rated force (force ∝ pressure), and far below the normal ripple of a
+        pressure-compensated pump.
     descent_velocity_m_s : float
         Leg speed of the metered descent after a supply loss [m/s]: 0.05 m/s, half the
         park speed (flow-control valves sized for a gentle settle, 2 s from mid-stroke).
@@ -274,12 +279,14 @@ class SafetyMonitor:
         head_acceleration_m_s2: float,
         platform_lengths_m: np.ndarray | None = None,
         supply_pressure_fraction: float = 1.0,
+        actuator_pressure_fractions: np.ndarray | None = None,
     ) -> Trip | None:
         """Feed one step of sensor data; return the trip once latched (else None).
 
         ``platform_lengths_m`` (6,) are the leg lengths of the measured platform pose
         (None: no pose sensor, the platform tracking monitor is idle);
-        ``supply_pressure_fraction`` the supply pressure over its nominal value.
+        ``supply_pressure_fraction`` the supply pressure over its nominal value;
+        ``actuator_pressure_fractions`` (6,) each actuator's (None: all nominal).
         """
         if self._filtered_acceleration is None:
             self._filtered_acceleration = float(head_acceleration_m_s2)
@@ -300,6 +307,8 @@ class SafetyMonitor:
             "platform_tracking": np.zeros(6) if platform_lengths_m is None else np.abs(
                 np.asarray(commanded_lengths_m) - np.asarray(platform_lengths_m)),
             "supply_pressure": np.array([1.0 - supply_pressure_fraction]),
+            "actuator_pressure": np.zeros(6) if actuator_pressure_fractions is None
+            else 1.0 - np.asarray(actuator_pressure_fractions, dtype=np.float64),
         }
         limits = {
             "tracking": self.params.tracking_error_limit_m,
@@ -309,6 +318,7 @@ class SafetyMonitor:
             "acceleration": self.params.acceleration_limit_m_s2,
             "platform_tracking": self.params.platform_tracking_limit_m,
             "supply_pressure": 1.0 - self.params.supply_pressure_limit_fraction,
+            "actuator_pressure": 1.0 - self.params.supply_pressure_limit_fraction,
         }
         for name in MONITORS:
             value = values[name]
@@ -613,14 +623,15 @@ class SafetyHook(Hook):
                 (target - physics.actuator_setpoints_m()) / self.period
             )
 
-    def _readings(self, physics: BenchPhysics) -> tuple[np.ndarray, np.ndarray, float]:
-        """The legs' transducer readings, the legs of the measured platform pose, and the
-        supply pressure fraction."""
+    def _readings(self, physics: BenchPhysics
+                  ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+        """The legs' transducer readings, the legs of the measured platform pose, the
+        supply pressure fraction and each actuator's."""
         platform = inverse_kinematics(self.geometry, physics.platform_pose()[None])[0]
         if self.sensors is None:
-            return physics.leg_lengths_m(), platform, 1.0
+            return physics.leg_lengths_m(), platform, 1.0, np.ones(names.LEG_COUNT)
         return (self.sensors.length_readings(physics), platform,
-                self.sensors.supply_pressure(physics))
+                self.sensors.supply_pressure(physics), self.sensors.actuator_pressures(physics))
 
     def _watch_park(self, physics: BenchPhysics) -> Trip | None:
         """After a trip: the legs not isolated against the park profile (a second fault)."""
@@ -632,16 +643,18 @@ class SafetyHook(Hook):
         now = physics.time_s
         commanded = self.response.setpoints_m(now)
         rates = (commanded - self.response.setpoints_m(now - self.period)) / self.period
-        lengths, platform, pressure = self._readings(physics)
+        lengths, platform, pressure, actuators = self._readings(physics)
         velocities = physics.leg_velocities_m_s().copy()
         locked = sorted(self.isolated)
-        lengths, platform = lengths.copy(), platform.copy()
+        lengths, platform, actuators = lengths.copy(), platform.copy(), actuators.copy()
         lengths[locked] = platform[locked] = commanded[locked]
         velocities[locked] = rates[locked]
+        actuators[locked] = 1.0  # a locked leg holds on its trapped oil
         trip = self.monitor.update(now, commanded, rates, lengths, velocities, 0.0, platform,
-                                   pressure)
+                                   pressure, actuators)
         if trip is not None and trip.monitor not in ("tracking", "velocity_tracking",
-                                                     "platform_tracking", "supply_pressure"):
+                                                     "platform_tracking", "supply_pressure",
+                                                     "actuator_pressure"):
             self.monitor = SafetyMonitor(*self._monitor_args)  # not a fault of a leg: re-arm
             return None
         return trip
@@ -656,11 +669,11 @@ class SafetyHook(Hook):
         rotation = rotation_to_mujoco(physics.data.xmat[self._platform].reshape(3, 3))
         acceleration = cab_acceleration(rotation, physics.pilot_head_specific_force())
         k = min(self.periods, len(self.commanded)) - 1
-        lengths, platform, pressure = self._readings(physics)
+        lengths, platform, pressure, actuators = self._readings(physics)
         trip = self.monitor.update(
             physics.time_s, self.commanded[k], self.rates[k], lengths,
             physics.leg_velocities_m_s(), float(np.linalg.norm(acceleration)), platform,
-            pressure,
+            pressure, actuators,
         )
         if trip is None:
             return
@@ -669,7 +682,7 @@ class SafetyHook(Hook):
 
     def _respond(self, physics: BenchPhysics, trip: Trip) -> None:
         """Isolate the tripped leg (every leg without supply pressure) and park."""
-        _, _, pressure = self._readings(physics)
+        _, _, pressure, _ = self._readings(physics)
         if pressure < self.params.supply_pressure_limit_fraction:
             physics.record_event("detection", f"{trip.monitor} monitor tripped; supply "
                                               f"pressure {pressure:.0%}")

@@ -5,6 +5,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from bench.campaign import (
@@ -178,3 +179,94 @@ def test_campaign_settings_are_a_parameter_file(tmp_path):
     with pytest.raises(ParameterFileError, match=r"bad.toml: safety.tracking_error_limit_m "
                                                  r"must be in \(0, 0.1\] \(got 0.5\)"):
         load_parameters(CampaignSettings, tmp_path / "bad.toml")
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_valve_0_phases_are_where_the_lock_departs_from_the_command(direction):
+    # A valve-0 holds its leg, creeping at 10 mm/s here: its departure from the command
+    # is the command's travel less the creep, so the direction of the creep matters.
+    settings = CampaignSettings(lead_s=0.3, duration_s=1.5, unguarded_duration_s=3.0)
+    lock = Fault("valve-0", 1, 0.3, direction=direction, creep_velocity_m_s=0.01)
+    fast, far = select_phases(GEOMETRY, TRAJECTORY, 1, settings, lock)
+    t = TRAJECTORY.t_s
+    lengths = inverse_kinematics(GEOMETRY, TRAJECTORY.pose)[:, 1]
+    steps = round(2.7 / (t[1] - t[0]))
+    # Independent: a plain loop over the starts and the instants of one unguarded run.
+    departure = np.array([
+        max(abs(lengths[j] - lengths[i] - direction * 0.01 * (t[j] - t[i]))
+            for j in range(i, min(i + steps + 1, len(t)))) for i in range(len(t))])
+    valid = (t >= 0.3) & (t <= t[-1] - 1.2)
+    assert departure[np.searchsorted(t, fast.time_s)] >= 0.98 * departure[valid].max()
+    # far: the furthest out among the moments where the lock exceeds the 12 mm limit plus
+    # the locked leg's yield (4 kN over the 1e7 N/m servo stiffness).
+    harm = 0.012 + 4000.0 / 1e7
+    far_index = np.searchsorted(t, far.time_s)
+    assert departure[far_index] > harm
+    excursion = np.abs(lengths - GEOMETRY.neutral_leg_lengths_m[1])
+    allowed = valid & (np.abs(t - fast.time_s) >= 1.5) & (departure > harm)
+    assert excursion[far_index] >= 0.98 * excursion[allowed].max()
+    # The other direction gives another fast phase: the creep is not ignored.
+    other, _ = select_phases(GEOMETRY, TRAJECTORY, 1, settings,
+                             dataclasses.replace(lock, direction=-direction))
+    assert other.time_s != fast.time_s
+
+
+class _Legs(Hook):
+    """Records the true leg lengths and velocities after each period."""
+
+    def __init__(self):
+        self.rows = []
+
+    def after_step(self, physics):
+        self.rows.append((physics.time_s, *physics.leg_lengths_m(),
+                          *physics.leg_velocities_m_s()))
+
+
+def test_a_lock_shows_when_it_has_moved_its_leg_off_the_command_and_is_caught_then():
+    settings = CampaignSettings(lead_s=0.3, duration_s=1.5, unguarded_duration_s=3.0)
+    lock = Fault("valve-0", 2, 0.3, direction=1)
+    phase, _ = select_phases(GEOMETRY, TRAJECTORY, 2, settings, lock)
+    scenario = FaultScenario(lock, phase)
+    legs = _Legs()
+    result = run_scenario(scenario, GEOMETRY, TRAJECTORY, settings, extra_hooks=[legs])
+    assert result.passed, result.to_dict()
+    rows = np.array(legs.rows)
+    time, length, speed = rows[:, 0], rows[:, 3], rows[:, 9]
+    # Independent: the command from the trajectory (the run starts at rest on it; the
+    # start's rate fades out within 0.75 lead, long before the fault).
+    start = phase.time_s - lock.time_s
+    poses = np.array([np.interp(start + time, TRAJECTORY.t_s, TRAJECTORY.pose[:, i])
+                      for i in range(6)]).T
+    command = inverse_kinematics(GEOMETRY, poses)[:, 2]
+    rate = np.gradient(command, time)
+    visible = (np.abs(length - command) > 0.005) | (np.abs(speed - rate) > 0.04)
+    shown = result.manifest_s
+    assert shown > lock.time_s + 0.01  # the lock hid at first: the leg was where asked
+    hidden = (time >= lock.time_s + 0.002) & (time < shown - 0.002)
+    assert not np.any(visible[hidden])
+    assert np.any(visible[(time >= shown - 0.002) & (time <= shown + 0.006)])
+    # Caught within the monitors' confirmation (4 ms) and a period of the showing.
+    assert_allclose(result.detection_latency_s, 0.004, atol=0.0025)
+    assert result.isolated_leg == 2
+
+
+def test_a_lost_pressure_is_caught_at_once_by_the_actuator_pressure():
+    scenario = FaultScenario(Fault("loss-of-pressure", 1, 0.3), TrajectoryPhase("fast", 2.0))
+    result = run_scenario(scenario, GEOMETRY, TRAJECTORY, SHORT)
+    assert result.passed, result.to_dict()
+    assert result.monitor == "actuator_pressure" and result.isolated_leg == 1
+    assert_allclose(result.detection_latency_s, 0.005, atol=0.0015)
+
+
+def test_a_guarded_run_lasts_until_its_response_is_done():
+    # A supply loss lets the cab down at 5 cm/s onto its cushions: from mid-stroke that
+    # takes longer than the 1.5 s run, which is lengthened to see the descent end.
+    scenario = FaultScenario(Fault("supply-loss", 0, 0.3), TrajectoryPhase("high", 2.0))
+    result = run_scenario(scenario, GEOMETRY, TRAJECTORY, SHORT)
+    commanded = inverse_kinematics(GEOMETRY, TRAJECTORY.pose[[200]])[0]
+    descent_s = (commanded.max() - GEOMETRY.leg_min_length_m) / 0.05
+    assert 0.3 + descent_s > SHORT.duration_s  # the plain run would stop mid-descent
+    assert result.monitor == "supply_pressure"
+    assert dict(result.checks)["parked"], result.to_dict()
+    assert result.passed, result.to_dict()
+    assert_allclose(result.min_leg_length_m, GEOMETRY.leg_min_length_m, atol=0.002)

@@ -13,6 +13,7 @@ from bench.faults import (
     LEG_FAULT_TYPES,
     Fault,
     FaultError,
+    actuator_pressure_fractions,
     faulted_legs,
     faulted_velocity_commands,
     force_scales,
@@ -213,3 +214,16 @@ def test_force_scales_of_the_legs_that_lose_pressure():
         Fault("loss-of-pressure", 1, 0.0, residual_force_fraction=0.1), Fault("runaway", 4, 0.0)))
     assert force_scales(double) == {1: 0.1}
     assert force_scales(Fault("position-sensor", 2, 0.0)) == {}
+
+
+def test_actuator_pressures_fall_at_the_legs_that_lose_it_from_the_onset():
+    loss = Fault("loss-of-pressure", 4, 1.0, residual_force_fraction=0.25)
+    assert_allclose(actuator_pressure_fractions(loss, 0.99), np.ones(6))
+    assert_allclose(actuator_pressure_fractions(loss, 1.0), [1, 1, 1, 1, 0.25, 1])
+    supply = Fault("supply-loss", 0, 0.5, residual_force_fraction=0.1)
+    assert_allclose(actuator_pressure_fractions(supply, 0.6), np.full(6, 0.1))
+    double = Fault("double", 0, 0.0, components=(
+        Fault("runaway", 0, 0.0), Fault("loss-of-pressure", 3, 0.0)))
+    assert_allclose(actuator_pressure_fractions(double, 0.1), [1, 1, 1, 0, 1, 1])
+    for other in ("runaway", "valve-0", "position-sensor"):
+        assert_allclose(actuator_pressure_fractions(Fault(other, 2, 0.0), 1.0), np.ones(6))

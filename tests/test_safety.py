@@ -240,3 +240,28 @@ def test_a_second_trip_plans_the_park_again_from_there():
 def test_bad_system_parameters_are_rejected(field, value):
     with pytest.raises(SafetyError, match=field):
         SafetyParameters(**{field: value})
+
+
+def test_actuator_pressure_monitor_trips_on_the_leg_that_lost_it():
+    monitor = _monitor()
+    trip = None
+    for k in range(100):
+        t = k * DT
+        actuators = np.ones(6)
+        actuators[3] = 0.0 if t >= 0.02 else 1.0  # leg 3 loses its pressure at 20 ms
+        actuators[1] = 0.7                         # leg 1 low, but above the 0.6 limit
+        trip = monitor.update(t, HOLD, np.zeros(6), HOLD, np.zeros(6), 0.0, None, 1.0,
+                              actuators)
+        if trip is not None:
+            break
+    assert trip.monitor == "actuator_pressure" and trip.leg == 3
+    assert_allclose(trip.time_s, 0.02 + 0.004, atol=1.5 * DT)
+    # A supply loss empties every actuator too: the base's monitor names it (no leg).
+    monitor = _monitor()
+    for k in range(10):
+        trip = monitor.update(k * DT, HOLD, np.zeros(6), HOLD, np.zeros(6), 0.0, None, 0.0,
+                              np.zeros(6))
+        if trip is not None:
+            break
+    assert trip.monitor == "supply_pressure" and trip.leg is None
+    assert_allclose(trip.time_s, 0.004, atol=0.5 * DT)
