@@ -122,10 +122,13 @@ class ScenarioLimits:
         A runaway must be detected within this time of its onset [s]: the active fault,
         driving at full speed (7.5 cm in 0.15 s at 0.5 m/s).
     passive_latency_bound_s : float
-        A valve-0 or a loss of pressure must be detected within this time of showing
-        [s]. These passive faults move the leg only as far as the command or the load
-        pushes it (a lightly loaded leg that loses pressure sags slowly), so they are
-        slower to see and slower to harm; the harm is bounded by ``uncommanded_motion_m``.
+        A valve-0, a loss of pressure or a failed length transducer must be detected
+        within this time of showing [s]. These passive faults move the leg only as far as
+        the command or the load pushes it (a lightly loaded leg that loses pressure sags
+        slowly), so they are slower to harm; the harm is bounded by
+        ``uncommanded_motion_m``. A loss of pressure shows at its onset (the actuator's
+        pressure transducers see it); a valve-0 or a frozen reading when it has moved its
+        leg off the command by a motion monitor's threshold (:class:`ScenarioResult`).
     uncommanded_motion_m : float
         Largest departure of a leg from what it is commanded [m]: the washout's length
         before a trip, the park profile after it. 12 mm of one leg tilts the platform by
@@ -401,8 +404,7 @@ def select_phases(
     settings = settings or CampaignSettings()
     lock = fault is not None and fault.type == "valve-0"
     creep = fault.direction * fault.creep_velocity_m_s if lock else 0.0
-    harm = settings.limits.uncommanded_motion_m + (
-        geometry.actuator_force_rating_n / MjcfSettings().servo_stiffness_n_m)
+    harm = settings.limits.uncommanded_motion_m + _lock_yield_m(geometry)
     window = settings.unguarded_duration_s - settings.lead_s
     # Each candidate: (whether the fault matters there, its measure, trajectory, time).
     candidates: dict[str, list[tuple[bool, float, str, float]]] = {"fast": [], "far": []}
@@ -638,7 +640,7 @@ def _task(
     instants = start + period * np.arange(1, math.floor(longest / period + 1e-9) + 1)
     lengths = inverse_kinematics(geometry, _segment(trajectory, start, instants,
                                                     settings.lead_s))
-    manifest = _manifest_time(fault, lengths, settings)
+    manifest = _manifest_time(fault, lengths, settings, _lock_yield_m(geometry))
     if not scenario.safety_enabled:
         duration = unguarded if manifest is None else unguarded + manifest - fault.time_s
     else:
@@ -693,7 +695,7 @@ def _judge(
     rating = physics.force_rating_n
     low, high = physics.stroke_limits_m()
     trip = None if safety is None else safety.trip
-    manifest = _shown_s(task.scenario.fault, log, driver, physics.timestep_s,
+    manifest = _shown_s(task.scenario.fault, log, driver, task.geometry, physics.timestep_s,
                         None if trip is None else trip.time_s, settings)
     latency = None if trip is None else max(trip.time_s - (
         trip.time_s if manifest is None else manifest), 0.0)
@@ -745,18 +747,24 @@ def _hidden(fault: Fault) -> bool:
                                        and fault.sensor_mode == "freeze")
 
 
+def _lock_yield_m(geometry: HexapodGeometry) -> float:
+    """The most a leg locked by its oil column yields to the others [m]: the force rating
+    over the bench servo's stiffness (:class:`models.mjcf_model.MjcfSettings`)."""
+    return geometry.actuator_force_rating_n / MjcfSettings().servo_stiffness_n_m
+
+
 def _visible(departure_m: np.ndarray, velocity_m_s: np.ndarray,
-             settings: CampaignSettings) -> np.ndarray:
+             settings: CampaignSettings, slack_m: float = 0.0) -> np.ndarray:
     """Where a leg's departure from its command is visible to the motion monitors.
 
     ``departure_m`` and ``velocity_m_s`` (M,) are its length and velocity off the command.
-    Visible: off by more than the smaller of the servo and platform tracking thresholds,
-    or by more than the velocity-tracking threshold, on as many consecutive control
-    periods as a monitor needs to confirm a trip (``confirmation_time_s`` plus the first
-    period); the flag is set on the first of them.
+    Visible: off by more than the smaller of the servo and platform tracking thresholds
+    (plus ``slack_m``), or by more than the velocity-tracking threshold, on as many
+    consecutive control periods as a monitor needs to confirm a trip
+    (``confirmation_time_s`` plus the first period); the flag is set on the first.
     """
     safety = settings.safety
-    position = min(safety.tracking_error_limit_m, safety.platform_tracking_limit_m)
+    position = min(safety.tracking_error_limit_m, safety.platform_tracking_limit_m) + slack_m
     over = (np.abs(departure_m) > position) | (
         np.abs(velocity_m_s) > safety.velocity_tracking_limit_m_s)
     need = round(safety.confirmation_time_s / settings.control_period_s) + 1
@@ -766,21 +774,24 @@ def _visible(departure_m: np.ndarray, velocity_m_s: np.ndarray,
     return np.lib.stride_tricks.sliding_window_view(padded, need).all(axis=1)
 
 
-def _manifest_time(fault: Fault, lengths_m: np.ndarray,
-                   settings: CampaignSettings) -> float | None:
+def _manifest_time(fault: Fault, lengths_m: np.ndarray, settings: CampaignSettings,
+                   yield_m: float = 0.0) -> float | None:
     """When the fault is expected to show [s, run clock]: the run's length is set by it.
 
     A runaway, a loss of pressure, a supply loss and a drifting or jumping reading act
     at once: their onset. A valve-0 holds its leg at its length at the onset, creeping at
     ``direction · creep_velocity_m_s``; it shows once the command has left that
-    (:func:`_visible`). None if it never does. A frozen length reading shows when the
+    (:func:`_visible`) by the position threshold plus ``yield_m``, what the locked leg
+    may yield to the others (the latest it can show, so the run is long enough). None if
+    it never does. A frozen length reading shows when the
     leg's load changes, which the commands do not tell: its onset. A double fault shows
     when its first component does.
 
     ``lengths_m`` (M, 6) are the commanded leg lengths at the end of each control period.
     """
     if fault.type == "double":
-        shown = [_manifest_time(part, lengths_m, settings) for part in fault.components]
+        shown = [_manifest_time(part, lengths_m, settings, yield_m)
+                 for part in fault.components]
         return min((t for t in shown if t is not None), default=None)
     if fault.type != "valve-0":
         return fault.time_s
@@ -790,35 +801,40 @@ def _manifest_time(fault: Fault, lengths_m: np.ndarray,
     creep = fault.direction * fault.creep_velocity_m_s
     held = lengths[onset] + creep * period * (np.arange(len(lengths)) - onset)
     rate = np.diff(lengths, prepend=lengths[0]) / period
-    shown = _visible(lengths - held, rate - creep, settings)
+    shown = _visible(lengths - held, rate - creep, settings, yield_m)
     shown[:onset] = False
     index = np.flatnonzero(shown)
     return None if index.size == 0 else max(float((index[0] + 1) * period), fault.time_s)
 
 
-def _shown_s(fault: Fault, log: BenchLog, driver: TrajectoryDriver, timestep_s: float,
-             trip_s: float | None, settings: CampaignSettings) -> float | None:
+def _shown_s(fault: Fault, log: BenchLog, driver: TrajectoryDriver,
+             geometry: HexapodGeometry, timestep_s: float, trip_s: float | None,
+             settings: CampaignSettings) -> float | None:
     """When the fault showed on the run [s, run clock], the instant its detection
     latency counts from.
 
     An active fault (a runaway, a loss of pressure, a supply loss, a drifting or jumping
     reading) shows at its onset. A hidden one (a valve-0, a frozen reading) shows when it
     has moved its leg off the command far enough for a motion monitor to see it
-    (:func:`_visible`, on the leg's measured length and velocity against its command),
-    before the trip: until then the leg does what a healthy servo would within the
+    (:func:`_visible`, on the leg's length, the larger of its true length's and its
+    length in the measured platform pose's departures, and its velocity, against its
+    command), before the trip: until then the leg does what a healthy servo would within the
     monitors' thresholds, and the fault has done no harm (the harm after it is bounded by
     the uncommanded-motion limit). None if it never showed before the trip (or the end).
     A double fault shows when its first component does.
     """
     if fault.type == "double":
-        shown = [_shown_s(part, log, driver, timestep_s, trip_s, settings)
+        shown = [_shown_s(part, log, driver, geometry, timestep_s, trip_s, settings)
                  for part in fault.components]
         return min((t for t in shown if t is not None), default=None)
     if not _hidden(fault):
         return fault.time_s
     ends = log.time_s + timestep_s  # the instant each row's readings were taken
     count = ends.size
-    departure = log.leg_lengths_m[:, fault.leg] - driver.period_end_lengths_m[:count, fault.leg]
+    commanded = driver.period_end_lengths_m[:count, fault.leg]
+    pose = inverse_kinematics(geometry, log.platform_pose)[:, fault.leg]
+    departure = np.maximum(np.abs(log.leg_lengths_m[:, fault.leg] - commanded),
+                           np.abs(pose - commanded))
     velocity = (log.leg_velocities_m_s[:, fault.leg]
                 - driver.period_end_rates_m_s[:count, fault.leg])
     before = (ends >= fault.time_s - 1e-9) & (
