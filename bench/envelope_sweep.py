@@ -39,7 +39,7 @@ Search
     normalised space) and swept; the worst combinations found join the result.
 
 Members (:data:`MEMBER_KINDS`, per leg; their design loads from
-:class:`bench.campaign.ScenarioLimits`):
+:class:`bench.fault_scenario.ScenarioLimits`):
 
 ``actuator``
     |axial servo force| against the actuator force rating;
@@ -67,7 +67,6 @@ from pathlib import Path
 import numpy as np
 
 from bench.bench_log import BenchRecorder
-from bench.campaign import ScenarioLimits
 from bench.envelope_rays import (
     MIRROR,
     canonical_directions,
@@ -75,6 +74,7 @@ from bench.envelope_rays import (
     ray_reach,
     ray_trajectory,
 )
+from bench.fault_scenario import ScenarioLimits
 from bench.loads import MemberLoads
 from bench.parallel import run_parallel
 from bench.physics import BenchPhysics, worker_bench
@@ -138,7 +138,7 @@ class SweepSettings:
         Servo command period of the bench [s] (as ``cuebench verify``).
     seed : int
         Seed of the Sobol set and of the search.
-    limits : bench.campaign.ScenarioLimits
+    limits : bench.fault_scenario.ScenarioLimits
         Design loads (cushion and joint load factors).
     """
 

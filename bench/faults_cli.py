@@ -88,7 +88,9 @@ def _table(results) -> str:
 
 
 def _faults(args: argparse.Namespace) -> int:
-    from bench.campaign import CampaignSettings, run_campaign, scenario_matrix
+    from bench.campaign import run_campaign
+    from bench.fault_phases import scenario_matrix
+    from bench.fault_scenario import CampaignSettings
     from bench.faults import FAULT_TYPES, load_faults, parse_fault_types, parse_legs
     from models.geometry import load_geometry, resolve_geometry_path
     from pilot.validation import InputError

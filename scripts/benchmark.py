@@ -339,7 +339,9 @@ def fault_campaign() -> dict[str, float]:
     """Fault campaign wall time, 2 local workers against serial, on Wright Flyer."""
     import tempfile
 
-    from bench.campaign import CampaignSettings, run_campaign, scenario_matrix
+    from bench.campaign import run_campaign
+    from bench.fault_phases import scenario_matrix
+    from bench.fault_scenario import CampaignSettings
     from models import OPTIMISED_PATH, load_geometry
     from pilot.flight_file import read_flight_file
     from pilot.flight_generation import generate_flights

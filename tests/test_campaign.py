@@ -1,4 +1,5 @@
-"""Tests of bench.campaign: the matrix, phases, verdict plumbing, failures and Dask."""
+"""Tests of the fault campaign (bench.campaign, bench.fault_phases, bench.fault_scenario):
+the matrix, phases, verdict plumbing, failures and Dask."""
 
 import dataclasses
 from types import SimpleNamespace
@@ -8,17 +9,15 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
-from bench.campaign import (
+from bench.campaign import run_campaign, run_scenario
+from bench.fault_phases import scenario_matrix, select_phases
+from bench.fault_scenario import (
     CHECKS,
     CampaignError,
     CampaignSettings,
     FaultScenario,
     ScenarioLimits,
     TrajectoryPhase,
-    run_campaign,
-    run_scenario,
-    scenario_matrix,
-    select_phases,
 )
 from bench.faults import FAULT_TYPES, Fault, FaultError, faulted_legs
 from bench.loads import head_acceleration

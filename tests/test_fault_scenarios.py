@@ -19,7 +19,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from bench.campaign import CHECKS, CampaignSettings, run_scenario, scenario_matrix
+from bench.campaign import run_scenario
+from bench.fault_phases import scenario_matrix
+from bench.fault_scenario import CHECKS, CampaignSettings
 from bench.faults import LEG_FAULT_TYPES, SENSOR_MODES, Fault, faulted_legs
 from bench.scenario import Hook
 from models import OPTIMISED_PATH, load_geometry

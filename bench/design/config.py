@@ -315,7 +315,7 @@ class FaultSettings:
     """The fault campaign (paper: failure modes such as runaway and valve-0).
 
     The campaign picks each leg's fault onsets on the simulator trajectories (where
-    the leg moves fastest and where it is furthest out, :func:`bench.campaign.select_phases`).
+    the leg moves fastest and where it is furthest out, :func:`bench.fault_phases.select_phases`).
 
     Parameters
     ----------

@@ -56,7 +56,7 @@ from typing import Any
 
 import numpy as np
 
-from bench.campaign import CampaignSettings, run_campaign, scenario_matrix
+from bench.campaign import run_campaign
 from bench.chain_omct_plot import plot_chain_omct
 from bench.design.cache import StageCache, StageResult
 from bench.design.codesign_stages import (
@@ -70,6 +70,8 @@ from bench.design.provenance import provenance
 from bench.design.report import NOT_AVAILABLE, write_report
 from bench.design.verdict import design_verdict
 from bench.envelope_sweep import QUICK_SWEEP, SweepSettings, sweep_envelope
+from bench.fault_phases import scenario_matrix
+from bench.fault_scenario import CampaignSettings
 from bench.safety import followable_scale
 from bench.verify import verify_trajectory
 from models.geometry import BASELINE_PATH, HexapodGeometry, load_geometry, save_geometry
@@ -475,7 +477,7 @@ def _verification_inputs(config: DesignConfig) -> dict[str, Any]:
 def _faults_stage(context: StageContext, directory: Path) -> dict[str, Any]:
     """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss).
 
-    The campaign (:func:`bench.campaign.scenario_matrix`) places each leg's faults at
+    The campaign (:func:`bench.fault_phases.scenario_matrix`) places each leg's faults at
     the most demanding moments of all the simulator trajectories.
     """
     settings = context.config.faults

@@ -25,7 +25,7 @@ def scenario_key(row: Mapping[str, Any]) -> tuple[str, int | None, str]:
     """(fault type, leg, phase) of a fault row; from its name when the fields are absent.
 
     A scenario name reads ``<type>-leg<k><sign>-<phase>-<safe|unguarded>``
-    (:attr:`bench.campaign.Scenario.name`).
+    (:attr:`bench.fault_scenario.FaultScenario.name`).
     """
     if "fault_type" in row and "leg" in row:
         return str(row["fault_type"]), row["leg"], str(row.get("phase", ""))
