@@ -10,11 +10,11 @@ Their ratio M(jω_k) = H_chain / H_filter is the motion system's own response.
 
 :class:`MeasuredCueing` wraps the washout's cueing model A(jω) (a
 :class:`pilot.loop.MotionCueing`) as A(jω)·M(jω), with M interpolated between
-the measured frequencies (log-magnitude and unwrapped phase, linear in log ω).
-Outside the measured band: below it M is held at its lowest-frequency value
-(the platform follows slow commands); above it the magnitude is held and the
-phase lag grows in proportion to ω, as a pure time delay would, so the
-extrapolation never makes the motion system look better than measured.
+the measured frequencies and extrapolated beyond them by
+:func:`washout.cue_fidelity.interpolate_response` (log-magnitude and unwrapped
+phase, linear in log ω; held below the band; above it the magnitude held and
+the phase lag growing as a pure delay's, so the extrapolation never makes the
+motion system look better than measured).
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ import numpy as np
 
 from pilot.loop import MotionCueing
 from pilot.validation import InputError, require_array
+from washout.cue_fidelity import interpolate_response
 
 __all__ = ["MeasuredCueing", "MeasuredCueingError"]
 
@@ -96,15 +97,7 @@ class MeasuredCueing:
         omega = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
         if axis not in self.motion_system:
             return np.ones(omega.shape, dtype=complex)
-        measured = self.motion_system[axis]
-        log_w = np.log(self.omega_rad_s)
-        log_mag = np.interp(np.log(np.maximum(omega, 1e-12)), log_w, np.log(np.abs(measured)))
-        phase_nodes = np.unwrap(np.angle(measured))
-        phase = np.interp(np.log(np.maximum(omega, 1e-12)), log_w, phase_nodes)
-        top = self.omega_rad_s[-1]
-        above = omega > top
-        phase[above] = phase_nodes[-1] * omega[above] / top
-        return np.exp(log_mag + 1j * phase)
+        return interpolate_response(self.omega_rad_s, self.motion_system[axis], omega)
 
     def attitude_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
         """A(jω)·M(jω): simulator attitude / aircraft attitude as the canals feel it."""

@@ -10,7 +10,11 @@ The loop (Advani, Hosman et al., Fig. 1: washout → envelope → geometry → �
 3. their envelope (:func:`washout.envelope.fit_envelope`, Table 2);
 4. the attachment points optimised to that envelope, stroke fixed
    (:func:`models.optimisation.optimise_geometry`, which maximises k), warm-started
-   from the current base;
+   from the current base; of its :data:`GEOMETRY_CANDIDATES` distinct best bases,
+   the best one on which the washout's cues stay within the base's dynamics (the
+   injected ``cue_fidelity``, e.g. the predicted cue correlation from the bench's
+   measured response: a base with flatter legs holds more of the envelope but may
+   be too soft to follow the washout), else the current base;
 5. back to 1 on the new base.
 
 Stopping rule (:func:`codesign_converged`): the tuned cost changed by less than
@@ -38,7 +42,11 @@ from dataclasses import dataclass
 from models.geometry import HexapodGeometry
 from models.optimisation import optimise_geometry
 from models.stroke_tradeoff import scaled_stroke
-from models.trajectory_feasibility import DEFAULT_STROKE_MARGIN_FRACTION, feasibility_margin
+from models.trajectory_feasibility import (
+    DEFAULT_STROKE_MARGIN_FRACTION,
+    CueFidelity,
+    feasibility_margin,
+)
 from models.workspace import workspace_objective
 from pilot.flight_file import FlightRecord
 from pilot.progress import Progress
@@ -54,8 +62,8 @@ from washout.workspace_tuning import (
     tune_workspace_washout,
 )
 
-__all__ = ["CODESIGN_TOLERANCE", "CoDesign", "CoDesignIteration", "co_design",
-           "codesign_converged"]
+__all__ = ["CODESIGN_TOLERANCE", "GEOMETRY_CANDIDATES", "CoDesign", "CoDesignIteration",
+           "co_design", "codesign_converged"]
 
 #: Relative change of the cost below which the loop has converged.
 CODESIGN_TOLERANCE = 0.01
@@ -106,6 +114,9 @@ class CoDesignIteration:
     margin_after : float
         Worst feasibility margin of the trajectories on the optimised base (≥ 0 feasible).
     cpu_s : float
+    rejected_geometries : int
+        Optimised bases passed over because the base could not give the washout's cues
+        (the cue fidelity failed on them).
     """
 
     tuning: WorkspaceTuning
@@ -115,6 +126,7 @@ class CoDesignIteration:
     k: float
     margin_after: float
     cpu_s: float
+    rejected_geometries: int = 0
 
     def to_dict(self) -> dict[str, object]:
         """Cost, J̄, perception error, k, feasibility margins (JSON-ready)."""
@@ -123,7 +135,7 @@ class CoDesignIteration:
                 "cells": t.to_dict()["cells"], "margin_tuned_base": t.margin,
                 "feasible_tuned_base": t.feasible, "k_before": self.k_before, "k": self.k,
                 "margin_optimised_base": self.margin_after, "evaluations": t.evaluations,
-                "cpu_s": self.cpu_s}
+                "rejected_geometries": self.rejected_geometries, "cpu_s": self.cpu_s}
 
 
 @dataclass(frozen=True)
@@ -147,6 +159,16 @@ class CoDesign:
                 "final_tuning": self.iterations[-1].tuning.to_dict()}
 
 
+#: Distinct optimised bases the geometry step considers, best k first: the first whose
+#: dynamics give the washout's cues (the cue fidelity) is taken.
+GEOMETRY_CANDIDATES = 3
+
+
+def _fidelity(cue_fidelity: CueFidelity | None, geometry: HexapodGeometry):
+    """``cue_fidelity``'s margin on ``geometry``, or None."""
+    return None if cue_fidelity is None else cue_fidelity(geometry)
+
+
 def co_design(
     aircraft,
     params: WashoutParameters,
@@ -162,6 +184,7 @@ def co_design(
     seed: int = 0,
     perception_weight: float = PERCEPTION_WEIGHT,
     stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION,
+    cue_fidelity: CueFidelity | None = None,
     progress: bool = False,
 ) -> CoDesign:
     """Run Fig. 1's loop from ``params`` on ``base`` (module docstring).
@@ -184,6 +207,9 @@ def co_design(
         Budget of each tune (:data:`washout.workspace_tuning.BUDGETS`).
     optimiser_iterations, population, seed
         Differential evolution of each geometry step.
+    cue_fidelity : callable, optional
+        Geometry → a margin on the base's dynamics (the predicted cue correlation),
+        a constraint of each tune beside the kinematic feasibility.
 
     Returns
     -------
@@ -205,23 +231,32 @@ def co_design(
         cpu = time.process_time()
         feasibility = feasibility_margin(geometry, stroke_margin_fraction)
         objective = WorkspaceObjective(aircraft, flights, feasibility, perception,
-                                       perception_weight)
+                                       perception_weight, _fidelity(cue_fidelity, geometry))
         tuning = tune_workspace_washout(aircraft, start, flights, feasibility, budget=budget,
                                         objective=objective)
         trajectories = trajectories_from_records(flights, tuning.params)
         envelope = fit_envelope(trajectories)
         k_before = workspace_objective(geometry, envelope).objective
-        optimised = optimise_geometry(geometry, envelope, stroke_m=geometry.stroke_m,
-                                      max_iterations=optimiser_iterations,
-                                      population_size=population, seed=seed,
-                                      designs=1).designs[0]
-        if optimised.objective.objective >= k_before:
-            geometry, k = optimised.geometry, optimised.objective.objective
-        else:  # keep the better base: the optimiser's seed need not survive its search
-            k = k_before
+        candidates = optimise_geometry(geometry, envelope, stroke_m=geometry.stroke_m,
+                                       max_iterations=optimiser_iterations,
+                                       population_size=population, seed=seed,
+                                       designs=GEOMETRY_CANDIDATES).designs
+        k, rejected = k_before, 0
+        for candidate in sorted(candidates, key=lambda d: -d.objective.objective):
+            if candidate.objective.objective < k_before:
+                break  # keep the better base: the optimiser's seed need not survive
+            fidelity = _fidelity(cue_fidelity, candidate.geometry)
+            if fidelity is None or fidelity(trajectories) >= 0.0:
+                geometry, k = candidate.geometry, candidate.objective.objective
+                break
+            rejected += 1
         margin_after = feasibility_margin(geometry, stroke_margin_fraction)(trajectories)
+        fidelity = _fidelity(cue_fidelity, geometry)
+        if fidelity is not None:
+            margin_after = min(margin_after, fidelity(trajectories))
         iterations.append(CoDesignIteration(tuning, envelope, geometry, k_before, k,
-                                            margin_after, time.process_time() - cpu))
+                                            margin_after, time.process_time() - cpu,
+                                            rejected))
         bar.advance(f"cost {tuning.cost:.4g}, k {k:.3f}")
         if tuning.feasible:
             start = tuning.params

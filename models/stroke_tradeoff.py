@@ -19,7 +19,11 @@ from dataclasses import dataclass
 
 from models.geometry import HexapodGeometry
 from models.optimisation import layout_geometry, layout_variables
-from models.trajectory_feasibility import DEFAULT_STROKE_MARGIN_FRACTION, feasibility_margin
+from models.trajectory_feasibility import (
+    DEFAULT_STROKE_MARGIN_FRACTION,
+    CueFidelity,
+    feasibility_margin,
+)
 from pilot.flight_file import FlightRecord
 from pilot.validation import InputError
 from washout.washout_parameters import WashoutParameters
@@ -78,6 +82,7 @@ def stroke_tradeoff(
     budget: str = "full",
     perception_weight: float = PERCEPTION_WEIGHT,
     stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION,
+    cue_fidelity: CueFidelity | None = None,
 ) -> list[StrokeDesign]:
     """The best feasible tuned washout on ``geometry`` scaled to each stroke.
 
@@ -93,6 +98,9 @@ def stroke_tradeoff(
         Strokes [m], any order; the result is in increasing stroke.
     budget : {'full', 'quick'}
         Budget of each tune.
+    cue_fidelity : callable, optional
+        Geometry → a margin on the base's dynamics (the predicted cue correlation),
+        a constraint of each tune beside the kinematic feasibility.
 
     Returns
     -------
@@ -112,7 +120,8 @@ def stroke_tradeoff(
     for stroke, base in bases:
         feasibility = feasibility_margin(base, stroke_margin_fraction)
         objective = WorkspaceObjective(aircraft, flights, feasibility, perception,
-                                       perception_weight)
+                                       perception_weight,
+                                       None if cue_fidelity is None else cue_fidelity(base))
         tuning = tune_workspace_washout(aircraft, start, flights, feasibility,
                                         budget=budget, objective=objective)
         designs.append(StrokeDesign(stroke, base, tuning))

@@ -47,6 +47,7 @@ from washout.simulator_trajectory import SimulatorTrajectory
 
 __all__ = [
     "DEFAULT_STROKE_MARGIN_FRACTION",
+    "CueFidelity",
     "TrajectoryFeasibility",
     "feasibility_margin",
     "trajectory_feasibility",
@@ -207,6 +208,12 @@ def trajectory_feasibility(
         time_s=float(trajectories[flight].t_s[local]), worst_by_bound=worst_by_bound,
         samples=int(poses.shape[0]),
     )
+
+
+#: Builds, for a geometry, a margin of the trajectories on the base's dynamics rather than
+#: its kinematics (≥ 0 feasible), e.g. :func:`washout.cue_fidelity.fidelity_margin` on
+#: the base's measured response; the workspace tuning takes it beside the kinematic one.
+CueFidelity = Callable[[HexapodGeometry], Callable[[Sequence[SimulatorTrajectory]], float]]
 
 
 def feasibility_margin(

@@ -127,6 +127,55 @@ def washout_envelope() -> dict[str, float]:
 
 
 @benchmark
+def cue_fidelity() -> dict[str, float]:
+    """The base's measured response and the cue correlation predicted from it, side by
+    side with the bench's verification of the same trajectories (the peer it stands in
+    for during the tuning)."""
+    import dataclasses
+    import tempfile
+    from pathlib import Path
+
+    from bench.motion_response import measure_motion_response
+    from bench.physics import BenchPhysics
+    from bench.verify import verify_trajectory
+    from models.geometry import OPTIMISED_PATH, load_geometry
+    from pilot.flight_generation import generate_flights
+    from washout.cue_fidelity import cue_correlation
+    from washout.envelope import trajectories_from_flights
+    from washout.washout_parameters import CommandSmoothing, load_washout_parameters
+
+    geometry = load_geometry(OPTIMISED_PATH)
+    physics = BenchPhysics(geometry)
+    measure_s = timed(lambda: measure_motion_response(geometry, physics))
+    response = measure_motion_response(geometry, physics)
+    smoothed = dataclasses.replace(load_washout_parameters(),
+                                   command_smoothing=CommandSmoothing(12.0, 100.0, 100.0))
+    figures: dict[str, float] = {"cue_motion_response_measure_s": measure_s}
+    with tempfile.TemporaryDirectory() as folder:
+        files = generate_flights(Path(folder), seed=0, progress=False)
+        for label, params in (("cw2", load_washout_parameters()), ("cw2_smoothed", smoothed)):
+            trajectories = trajectories_from_flights(files, params)
+
+            def predict(trajectories=trajectories):
+                return [cue_correlation(response, t, geometry.pilot_head_m) for t in trajectories]
+
+            predicted = predict()
+            predict_s = timed(predict, repeat=3)
+            start = time.perf_counter()
+            measured = [verify_trajectory(geometry, t, physics=physics).summary[
+                "specific_force"]["correlation"] for t in trajectories]
+            figures |= {
+                f"cue_{label}_prediction_five_flights_s": predict_s,
+                f"cue_{label}_bench_five_flights_s": time.perf_counter() - start,
+                f"cue_{label}_prediction_max_abs_error": float(
+                    max(abs(p - m) for p, m in zip(predicted, measured, strict=True))),
+                f"cue_{label}_bench_min_correlation": float(min(measured)),
+                f"cue_{label}_predicted_min_correlation": float(min(predicted)),
+            }
+    return figures
+
+
+@benchmark
 def bench_verify() -> dict[str, float]:
     """``cuebench verify`` on a Wright Flyer flight: real-time factor and overhead.
 

@@ -13,6 +13,7 @@ from pilot.flight_file import read_flight_file
 from pilot.flight_generation import generate_flights
 from pilot.validation import InputError
 from washout.base_fit import FIT_TOLERANCE, fit_to_base, scaled_gains
+from washout.cue_fidelity import MotionResponse, fidelity_margin
 from washout.envelope import trajectories_from_records
 from washout.washout_parameters import WRIGHT_FLYER_OPTIMAL_PATH, load_washout_parameters
 from washout.workspace_tuning import (
@@ -51,7 +52,7 @@ def test_parameter_vector_round_trip(start):
     values = parameter_vector(start) * 1.1
     again = parameter_vector(with_parameter_vector(start, values, name="x"))
     np.testing.assert_allclose(again, values, rtol=1e-15)
-    assert len(PARAMETERS) == 17
+    assert len(PARAMETERS) == 20
     # The rotational high-pass may go well below the old 0.1 rad/s bound.
     low = {f"{a}.{f}": lo for a, f, lo, _ in PARAMETERS}
     assert low["roll.omega_hp_rad_s"] < 0.1
@@ -92,6 +93,27 @@ def test_quick_tune_is_feasible_and_improves_on_its_start(aircraft, flights, sta
         rtol=1e-12)
     assert set(result.limits) == set(result.values)
     assert result.evaluations > 0 and result.time_s > 0
+
+
+def test_quick_tune_meets_the_cue_fidelity(aircraft, flights, start):
+    """A base that follows only up to 1 Hz (a 2nd-order response, ζ = 0.7, plus 20 ms of
+    delay): the tuned set's predicted cue correlation reaches 0.97, recomputed on its own
+    trajectories (the start set's does not); the tuned set carries a command smoothing."""
+    omega = np.geomspace(0.5, 300.0, 40)
+    corner, s = 2 * np.pi * 1.0, 1j * omega
+    lag = corner**2 / (s**2 + 1.4 * corner * s + corner**2) * np.exp(-0.02 * s)
+    fidelity = fidelity_margin(MotionResponse(omega, np.tile(lag, (6, 1))),
+                               (0.5, 0.0, -0.6), 0.97)
+    geometry = load_geometry(OPTIMISED_PATH)
+    assert fidelity(trajectories_from_records(flights, start)) < 0.0
+    result = tune_workspace_washout(
+        aircraft, start, flights, feasibility_margin(geometry),
+        perception=flight_perception(flights, geometry.pilot_head_m), budget="quick",
+        fidelity=fidelity)
+    trajectories = trajectories_from_records(flights, result.params)
+    assert result.feasible and fidelity(trajectories) >= 0.0
+    assert feasibility_margin(geometry)(trajectories) >= 0.0
+    assert result.params.command_smoothing is not None
 
 
 def test_weight_sensitivity_reports_the_shift(aircraft, flights, start):

@@ -21,6 +21,12 @@ Structure (Reid & Nahon 1985, UTIAS report 307; the paper's Figs 5 and 6):
   ω²/(s² + 2ζωs + ω²), turned into pitch and roll by arcsin (limited to the
   tilt limit) and rate limited. The limiter acts on the output only, so it
   cannot wind up: when the command turns round, the tilt follows at once.
+- **Command smoothing** (optional, :class:`washout.washout_parameters.CommandSmoothing`):
+  the translation, the tilt and the rotational high-pass's output each pass a
+  unity-gain 2nd-order low-pass with a corner of its own (the pilot's pitch
+  and roll loops feel the lag of the last two); their exact rate and
+  acceleration outputs replace the washout's, so the command stays within
+  the motion base's bandwidth.
 
 Each linear block is built with python-control and discretised with the
 bilinear (Tustin) transform pre-warped at its natural frequency
@@ -55,6 +61,7 @@ from pilot.flight_file import FlightRecord
 from pilot.validation import InputError, require_positive
 from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory
 from washout.washout_parameters import (
+    CommandSmoothing,
     RotationalChannel,
     TiltCoordination,
     TranslationalChannel,
@@ -64,6 +71,7 @@ from washout.washout_parameters import (
 __all__ = [
     "ClassicalWashout",
     "WashoutInputError",
+    "command_smoothing_transfer_function",
     "discrete_coefficients",
     "flight_trim",
     "flight_trim_specific_force",
@@ -72,7 +80,9 @@ __all__ = [
     "translational_transfer_functions",
 ]
 
-_N_CHANNELS, _N_STATES = 8, 3
+_N_CHANNELS, _N_STATES = 16, 3
+# Command smoothing: blocks 8–10 translation x, y, z; 11–12 tilt φ, θ; 13–15 rotation φ, θ, ψ.
+_SMOOTHING = 8
 _STARTED = 8  # index in the kernel's memory m: 0 until the first sample set the steady state
 
 
@@ -117,6 +127,14 @@ def tilt_transfer_function(tilt: TiltCoordination) -> control.TransferFunction:
     return w**2 / (s**2 + 2 * z * w * s + w**2)
 
 
+def command_smoothing_transfer_function(smoothing: CommandSmoothing,
+                                        omega_rad_s: float) -> control.TransferFunction:
+    """Command smoothing ω²/(s² + 2ζωs + ω²) at ``omega_rad_s`` (one of ``smoothing``'s)."""
+    s = control.tf("s")
+    w, z = omega_rad_s, smoothing.zeta
+    return w**2 / (s**2 + 2 * z * w * s + w**2)
+
+
 def _discrete_channel(transfer_functions, prewarp_rad_s: float, dt_s: float):
     """Discretise one single-input block with several outputs (shared states).
 
@@ -138,17 +156,26 @@ def _discrete_channel(transfer_functions, prewarp_rad_s: float, dt_s: float):
 
 @functools.lru_cache(maxsize=64)
 def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, np.ndarray]:
-    """Padded state-space arrays of the eight linear blocks, for the kernel (read-only, cached).
+    """Padded state-space arrays of the linear blocks, for the kernel (read-only, cached).
 
     Blocks 0–2: translational x, y, z (outputs position, velocity, acceleration);
-    3–5: rotational φ, θ, ψ (angle, rate); 6–7: tilt pitch, roll (low-pass output).
-    ``S`` (8, 3) is the steady state per unit constant input, (I − A)⁻¹·B.
+    3–5: rotational φ, θ, ψ (angle, rate); 6–7: tilt pitch, roll (low-pass output);
+    8–15: command smoothing of the translation x, y, z, the tilt φ, θ and the
+    rotation φ, θ, ψ (output, rate, acceleration), zero when the set has none.
+    ``S`` (16, 3) is the steady state per unit constant input, (I − A)⁻¹·B.
     """
     blocks = [
         (translational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.translational
     ] + [
         (rotational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.rotational
     ] + [([tilt_transfer_function(tilt)], tilt.omega_lp_rad_s) for tilt in params.tilt]
+    smoothing = params.command_smoothing
+    if smoothing is not None:
+        s = control.tf("s")
+        for omega, count in ((smoothing.translation_omega_rad_s, 3),
+                             (smoothing.tilt_omega_rad_s, 2), (smoothing.rotation_omega_rad_s, 3)):
+            tf = command_smoothing_transfer_function(smoothing, omega)
+            blocks += [([tf, tf * s, tf * s**2], omega)] * count
     a = np.zeros((_N_CHANNELS, _N_STATES, _N_STATES))
     b = np.zeros((_N_CHANNELS, _N_STATES))
     c = np.zeros((_N_CHANNELS, 3, _N_STATES))
@@ -256,6 +283,16 @@ def _steady_start(fs0, fs1, fs2, wk, c, d, s, p, x, m):
     for i in range(3):
         for j in range(3):
             x[i, j] = s[i, j] * a_in[i]
+    if p[15] != 0.0:
+        for i in range(8):
+            if i < 3:
+                held = _output(i, 0, a_in[i], c, d, x)
+            elif i < 5:
+                held = m[7 - i]  # tilt φ = m[4], θ = m[3]
+            else:
+                held = _output(i - 2, 0, euler[i - 5], c, d, x)
+            for j in range(3):
+                x[_SMOOTHING + i, j] = s[_SMOOTHING + i, j] * held
     m[_STARTED] = 1.0
 
 
@@ -264,8 +301,8 @@ def _washout_kernel(f, w, a, b, c, d, s, p, x, m, pose, vel, acc):
     """Run the classical washout over the samples of f, w (N, 3).
 
     p: [kf(3), limit(3), kω(3), tilt rate limit·dt, sin(tilt limit) (pitch), dt, g,
-    tilt rate limit·dt, sin(tilt limit) (roll)];
-    x (8, 3) block states; m: [φ, θ, ψ, tilt θ, tilt φ, φ̇, θ̇, ψ̇] of the last sample and
+    tilt rate limit·dt, sin(tilt limit) (roll), 1 with command smoothing else 0];
+    x (16, 3) block states; m: [φ, θ, ψ, tilt θ, tilt φ, φ̇, θ̇, ψ̇] of the last sample and
     the started flag (0: the next sample sets the steady state, :func:`_steady_start`).
     Returns -1, the index of the first non-finite input sample, or N + k when
     sample k's output would not be finite.
@@ -290,12 +327,23 @@ def _washout_kernel(f, w, a, b, c, d, s, p, x, m, pose, vel, acc):
         euler = _euler_rates(m, p[6] * w[k, 0], p[7] * w[k, 1], p[8] * w[k, 2])
         tilt_angle = (tilt_phi, tilt_theta, 0.0)
         tilt_rate = ((tilt_phi - m[4]) / dt, (tilt_theta - m[3]) / dt, 0.0)
+        smooth = p[15] != 0.0
+        tilt_acc = (0.0, 0.0, 0.0)
+        if smooth:
+            _block(_SMOOTHING + 3, tilt_phi, a, b, c, d, x, y)
+            phi_s, phi_rate_s, phi_acc_s = y[0], y[1], y[2]
+            _block(_SMOOTHING + 4, tilt_theta, a, b, c, d, x, y)
+            tilt_angle = (phi_s, y[0], 0.0)
+            tilt_rate = (phi_rate_s, y[1], 0.0)
+            tilt_acc = (phi_acc_s, y[2], 0.0)
         for i in range(3):
             _block(3 + i, euler[i], a, b, c, d, x, y)
+            if smooth:
+                _block(_SMOOTHING + 5 + i, y[0], a, b, c, d, x, y)
             angle = y[0] + tilt_angle[i]
             rate = y[1] + tilt_rate[i]
             pose[k, 3 + i], vel[k, 3 + i] = angle, rate
-            acc[k, 3 + i] = (rate - m[5 + i]) / dt
+            acc[k, 3 + i] = y[2] + tilt_acc[i] if smooth else (rate - m[5 + i]) / dt
             m[i], m[5 + i] = angle, rate
         m[3], m[4] = tilt_theta, tilt_phi
         # Translational, in inertial axes with this sample's platform attitude, so the
@@ -303,6 +351,8 @@ def _washout_kernel(f, w, a, b, c, d, s, p, x, m, pose, vel, acc):
         a_in = _inertial(m, fs0, fs1, fs2, g)
         for i in range(3):
             _block(i, a_in[i], a, b, c, d, x, y)
+            if p[15] != 0.0:
+                _block(_SMOOTHING + i, y[0], a, b, c, d, x, y)
             pose[k, i], vel[k, i], acc[k, i] = y[0], y[1], y[2]
         for j in range(6):
             if not (np.isfinite(pose[k, j]) and np.isfinite(vel[k, j])
@@ -342,6 +392,15 @@ class ClassicalWashout:
     def __init__(self, params: WashoutParameters, dt_s: float) -> None:
         self.params = params
         self.dt_s = require_positive("dt_s", dt_s, error=WashoutInputError)
+        smoothing = params.command_smoothing
+        if smoothing is not None:
+            for name in smoothing.CORNERS:
+                omega = getattr(smoothing, name)
+                if omega * self.dt_s >= np.pi:
+                    raise WashoutInputError(
+                        f"command_smoothing.{name} = {omega:g} rad/s must be below the "
+                        f"Nyquist frequency π/dt = {np.pi / self.dt_s:.4g} rad/s of the "
+                        f"sample time {self.dt_s:g} s")
         self._coefficients = discrete_coefficients(params, self.dt_s)
         pitch, roll = params.tilt
         self._scalars = np.array(
@@ -349,7 +408,8 @@ class ClassicalWashout:
             + [ch.specific_force_limit_m_s2 for ch in params.translational]
             + [ch.gain for ch in params.rotational]
             + [pitch.tilt_rate_limit_rad_s * self.dt_s, np.sin(pitch.tilt_limit_rad), self.dt_s,
-               GRAVITY_M_S2, roll.tilt_rate_limit_rad_s * self.dt_s, np.sin(roll.tilt_limit_rad)]
+               GRAVITY_M_S2, roll.tilt_rate_limit_rad_s * self.dt_s, np.sin(roll.tilt_limit_rad),
+               float(params.command_smoothing is not None)]
         )
         self._x = np.zeros((_N_CHANNELS, _N_STATES))
         self._m = np.zeros(9)

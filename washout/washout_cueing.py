@@ -17,6 +17,8 @@ Adjustment").
   paper's Fig. 11 maps the roll disturbance task over ω_n(Lp)) the response is
   kω·HP(s) + kf,y·LP(s).
 
+The command smoothing, when the set has one, multiplies the tilt path by its
+tilt low-pass and the rotational path by its rotation low-pass.
 The tilt-rate limiter, the arcsin and the Euler-rate transformation are
 nonlinear and left out: small-signal analysis, as in the paper.
 """
@@ -30,7 +32,11 @@ import control
 import numpy as np
 
 from pilot.validation import require_range
-from washout.classical_washout import rotational_transfer_functions, tilt_transfer_function
+from washout.classical_washout import (
+    command_smoothing_transfer_function,
+    rotational_transfer_functions,
+    tilt_transfer_function,
+)
 from washout.washout_parameters import WashoutParameterError, WashoutParameters
 
 __all__ = ["DEFAULT_SIMULATION_DELAY_S", "WashoutCueing"]
@@ -63,11 +69,20 @@ class WashoutCueing:
     @cached_property
     def _transfer_functions(self) -> dict[str, control.TransferFunction]:
         p = self.params
-        pitch = (p.pitch.gain * rotational_transfer_functions(p.pitch)[1]
-                 + p.surge.gain * tilt_transfer_function(p.tilt_pitch))
-        roll = p.roll.gain * rotational_transfer_functions(p.roll)[1]
+        tilt_pitch, tilt_roll = (tilt_transfer_function(t) for t in (p.tilt_pitch, p.tilt_roll))
+        rotation_pitch, rotation_roll = (rotational_transfer_functions(r)[1]
+                                         for r in (p.pitch, p.roll))
+        smoothing = p.command_smoothing
+        if smoothing is not None:
+            tilt = command_smoothing_transfer_function(smoothing, smoothing.tilt_omega_rad_s)
+            rotation = command_smoothing_transfer_function(smoothing,
+                                                           smoothing.rotation_omega_rad_s)
+            tilt_pitch, tilt_roll = tilt_pitch * tilt, tilt_roll * tilt
+            rotation_pitch, rotation_roll = rotation_pitch * rotation, rotation_roll * rotation
+        pitch = p.pitch.gain * rotation_pitch + p.surge.gain * tilt_pitch
+        roll = p.roll.gain * rotation_roll
         if self.roll_tilt_coordination:
-            roll = roll + p.sway.gain * tilt_transfer_function(p.tilt_roll)
+            roll = roll + p.sway.gain * tilt_roll
         return {"pitch": pitch, "roll": roll}
 
     def attitude_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:

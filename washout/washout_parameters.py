@@ -50,6 +50,7 @@ __all__ = [
     "CW2_PATH",
     "WRIGHT_FLYER_OPTIMAL_DISTURBANCE_PATH",
     "WRIGHT_FLYER_OPTIMAL_PATH",
+    "CommandSmoothing",
     "RotationalChannel",
     "TiltCoordination",
     "TranslationalChannel",
@@ -193,6 +194,53 @@ class TiltCoordination:
 
 
 @dataclass(frozen=True)
+class CommandSmoothing:
+    """A unity-gain low-pass on the platform pose command, within the base's bandwidth.
+
+    The translation, the tilt and the rotational high-pass's output that the
+    washout commands each pass ω²/(s² + 2ζωs + ω²), at a corner of their own;
+    the command's rates and accelerations are the filters' exact outputs. The
+    classical washout's own outputs are not smooth: the tilt-rate limiter
+    reverses the tilt rate within one sample (an unbounded angular
+    acceleration, felt at the pilot's head as a specific-force spike of r·θ̈),
+    the rotational channel's acceleration is a backward difference with content
+    up to the Nyquist frequency, and the translational high-passes pass
+    turbulence at every frequency. A motion base follows none of it: its servo
+    loops and the platform's mass on the legs set a bandwidth of a few hertz.
+    The smoothing keeps the command inside it, so the cue the washout intends
+    is the cue the base can give; what it takes away from the aircraft's cue
+    is counted in the perception error. A reference prefilter of this kind is
+    the standard way to shape a servo's command to the loop's bandwidth
+    (Franklin, Powell & Emami-Naeini, *Feedback Control of Dynamic Systems*,
+    the reference-input prefilter).
+
+    Attributes
+    ----------
+    translation_omega_rad_s : float
+        Natural frequency of the translation's [rad/s], > 0.
+    tilt_omega_rad_s, rotation_omega_rad_s : float
+        Natural frequencies of the tilt's and of the rotational high-pass
+        output's [rad/s], > 0. Their lag is in the pilot's pitch and roll loops
+        (:class:`washout.washout_cueing.WashoutCueing`); the translation's is not.
+    zeta : float
+        Damping of all three, > 0 (1: no overshoot).
+    """
+
+    translation_omega_rad_s: float
+    tilt_omega_rad_s: float
+    rotation_omega_rad_s: float
+    zeta: float = 1.0
+
+    #: The natural-frequency fields, in the order translation, tilt, rotation.
+    CORNERS = ("translation_omega_rad_s", "tilt_omega_rad_s", "rotation_omega_rad_s")
+
+    def __post_init__(self) -> None:
+        for name in self.CORNERS:
+            _frequency(name, getattr(self, name))
+        _zeta("zeta", self.zeta)
+
+
+@dataclass(frozen=True)
 class WashoutParameters:
     """The whole classical washout: three translational, three rotational
     channels and the tilt coordination.
@@ -207,6 +255,8 @@ class WashoutParameters:
         Pitch tilt from the longitudinal specific force f_x.
     tilt_roll : TiltCoordination
         Roll tilt from the lateral specific force f_y.
+    command_smoothing : CommandSmoothing, optional
+        Low-pass of the pose command; None: the washout's outputs as they are.
     """
 
     name: str
@@ -219,6 +269,7 @@ class WashoutParameters:
     yaw: RotationalChannel
     tilt_pitch: TiltCoordination
     tilt_roll: TiltCoordination
+    command_smoothing: CommandSmoothing | None = None
 
     @property
     def translational(self) -> tuple[TranslationalChannel, ...]:

@@ -1,10 +1,13 @@
 """Workspace-aware tuning of the whole classical washout on a given motion base.
 
-All six channels are tuned together (the seventeen parameters of
+All six channels are tuned together (the twenty parameters of
 :data:`PARAMETERS`: per translational axis the gain kf, the 2nd-order
 high-pass ω_n and the 1st-order break frequency ω_b; per rotational axis the
-gain kω and the high-pass ω_n; per tilt channel the low-pass ω_n). Dampings,
-limits and the tilt-rate limit stay as in the start set.
+gain kω and the high-pass ω_n; per tilt channel the low-pass ω_n; and the
+three natural frequencies of the command smoothing,
+:class:`washout.washout_parameters.CommandSmoothing`, which a start set without
+one gets at :data:`SMOOTHING_START_RAD_S`). Dampings, limits and the tilt-rate
+limit stay as in the start set.
 
 Cost
 ----
@@ -33,7 +36,11 @@ Every flight's trajectory from the full nonlinear washout
 tilt-rate limit included) must be feasible on the base: ``feasibility`` is an
 injected callable (this layer does not know the geometry), returning the
 worst normalised margin, ≥ 0 feasible; ``models.trajectory_feasibility.
-feasibility_margin`` builds it for a hexapod.
+feasibility_margin`` builds it for a hexapod's kinematics. A second,
+optional constraint, ``fidelity``, is on the base's dynamics:
+:func:`washout.cue_fidelity.fidelity_margin` predicts the cue correlation at
+the head from the base's measured response, and it is what bounds the command
+smoothing (the search's start first lowers the smoothing until it is met).
 
 Search
 ------
@@ -46,7 +53,7 @@ budget, restarted from its best point while a run still gains (a run can
 stop early where an unstable cell makes the cost jump). Measured on the
 Wright Flyer (5 flights, 22 500 samples): one evaluation takes ~0.15 s of
 processor time (filter discretisation, feasibility check, four loops), so the
-full budget is ~600 evaluations; differential evolution (15 × 17 = 255
+full budget is ~600 evaluations; differential evolution (15 × 20 = 300
 evaluations per generation) would get through two generations in it. COBYQA
 (quadratic models, :data:`METHOD` = "COBYQA") was measured too: from a start
 with the pitch-maneuver loop unstable it stayed there (cost 26.5 after 646
@@ -75,7 +82,7 @@ from washout.base_fit import FIT_TOLERANCE, BaseFit, Feasibility, fit_to_base
 from washout.envelope import trajectories_from_records
 from washout.perception import PerceptionModel, perception_error
 from washout.simulator_trajectory import SimulatorTrajectory
-from washout.washout_parameters import WashoutParameters
+from washout.washout_parameters import CommandSmoothing, WashoutParameters
 from washout.washout_tuning import AXES, TASKS, washout_cueing
 
 __all__ = [
@@ -83,6 +90,7 @@ __all__ = [
     "METHOD",
     "PARAMETERS",
     "PERCEPTION_WEIGHT",
+    "SMOOTHING_START_RAD_S",
     "UNSTABLE_COST",
     "Perception",
     "WorkspaceObjective",
@@ -105,7 +113,14 @@ PARAMETERS: tuple[tuple[str, str, float, float], ...] = (
         ("gain", 0.05, 1.0), ("omega_hp_rad_s", 0.01, 10.0))),
     ("tilt_pitch", "omega_lp_rad_s", 0.1, 10.0),
     ("tilt_roll", "omega_lp_rad_s", 0.1, 10.0),
+    *(("command_smoothing", field, 3.0, 100.0) for field in CommandSmoothing.CORNERS),
 )
+#: Command smoothing given to a start set that has none [rad/s]: at the upper bound of
+#: :data:`PARAMETERS`, where it acts least. The bound is a third of the Nyquist frequency
+#: of 100 Hz flights (314 rad/s): above it the washout's sampled acceleration holds
+#: content that the bench's interpolated command does not, and the predicted cue
+#: correlation (:mod:`washout.cue_fidelity`) was seen to overestimate the bench's.
+SMOOTHING_START_RAD_S = 100.0
 _LOW = np.array([p[2] for p in PARAMETERS])
 _HIGH = np.array([p[3] for p in PARAMETERS])
 _LOG = np.array([p[1] != "gain" for p in PARAMETERS])
@@ -129,12 +144,23 @@ _FIRST_RADIUS, _RESTART_RADIUS = 0.1, 0.05
 #: COBYLA restarts from the best point while a run lowers the cost by more than this.
 _RESTART_GAIN = 1e-3
 _PROBE_STEP = 0.03
+_SMOOTHING = np.array([axis == "command_smoothing" for axis, *_ in PARAMETERS])
+#: Points of the start's search of the command smoothing (log grid over its bounds).
+_SMOOTHING_GRID = 12
 _AT_BOUND = 1e-3
 
 
+def _channel(params: WashoutParameters, name: str):
+    """Channel ``name`` of ``params``; a missing command smoothing at its start value."""
+    channel = getattr(params, name)
+    if channel is None:
+        return CommandSmoothing(*(SMOOTHING_START_RAD_S,) * len(CommandSmoothing.CORNERS))
+    return channel
+
+
 def parameter_vector(params: WashoutParameters) -> np.ndarray:
-    """The :data:`PARAMETERS` values of ``params``, (17,) in SI units."""
-    return np.array([getattr(getattr(params, axis), field) for axis, field, _, _ in PARAMETERS])
+    """The :data:`PARAMETERS` values of ``params``, (20,) in SI units."""
+    return np.array([getattr(_channel(params, axis), field) for axis, field, _, _ in PARAMETERS])
 
 
 def with_parameter_vector(params: WashoutParameters, values: Sequence[float],
@@ -143,7 +169,7 @@ def with_parameter_vector(params: WashoutParameters, values: Sequence[float],
     changes: dict[str, dict[str, float]] = {}
     for (axis, field, _, _), value in zip(PARAMETERS, values, strict=True):
         changes.setdefault(axis, {})[field] = float(value)
-    replaced = {axis: dataclasses.replace(getattr(params, axis), **fields)
+    replaced = {axis: dataclasses.replace(_channel(params, axis), **fields)
                 for axis, fields in changes.items()}
     return dataclasses.replace(params, name=params.name if name is None else name, **replaced)
 
@@ -197,22 +223,57 @@ def _start(params: WashoutParameters) -> WashoutParameters:
 _START_CHANNELS = ("sway", "heave", "roll", "yaw")
 
 
+def _smoothed_start(params: WashoutParameters, objective: WorkspaceObjective
+                    ) -> WashoutParameters:
+    """``params`` with a command smoothing that meets the cue fidelity, if one is asked.
+
+    One natural frequency after the other (translation, which J does not see, then
+    tilt, then rotation), each lowered along a log grid down to its bound: the first
+    point where the fidelity margin is met (no gain scaling changes the shape of the
+    cue, so this comes before the fit to the base); failing that, the best point.
+    """
+    if objective.fidelity is None:
+        return params
+    best = (float(objective.fidelity(objective.trajectories(params))), params)
+    if best[0] >= 0.0:
+        return params
+    lowest = float(np.min(_LOW[_SMOOTHING] / _HIGH[_SMOOTHING]))
+    for index in np.flatnonzero(_SMOOTHING):
+        current = parameter_vector(best[1])
+        for step in np.geomspace(1.0, lowest, _SMOOTHING_GRID)[1:]:
+            values = current.copy()
+            values[index] = max(current[index] * step, _LOW[index])
+            trial = with_parameter_vector(params, values)
+            margin = float(objective.fidelity(objective.trajectories(trial)))
+            if margin >= 0.0:
+                return trial
+            if margin > best[0]:
+                best = (margin, trial)
+    return best[1]
+
+
 def _feasible_start(params: WashoutParameters, objective: WorkspaceObjective) -> BaseFit:
-    """The search's start: ``params`` (in the box) if feasible, else fitted to the base.
+    """The search's start: ``params`` (in the box) with its command smoothing meeting the
+    cue fidelity (:func:`_smoothed_start`), fitted to the base's kinematics if needed.
 
     The fit first stiffens the translational channels (:func:`_start`) and scales
     the gains of every channel but the pitch cue's (pitch kω, surge kf); if no
-    factor is feasible, all gains.
+    factor is feasible, all gains. Scaling some gains and not others changes the
+    cue's make-up, so the smoothing is searched again after the fit. The start may
+    still be infeasible on the cue fidelity; the search then starts from there.
     """
     inside = with_parameter_vector(params, np.clip(parameter_vector(params), _LOW, _HIGH))
-    margin = float(objective.feasibility(objective.trajectories(inside)))
-    if margin >= 0.0:
-        return BaseFit(inside, 1.0, margin, FIT_TOLERANCE, True)
-    start = _start(inside)
-    fit = fit_to_base(start, objective.flights, objective.feasibility, channels=_START_CHANNELS)
-    if not fit.feasible:
-        fit = fit_to_base(start, objective.flights, objective.feasibility)
-    return fit
+    inside = _smoothed_start(inside, objective)
+    factor = 1.0
+    if objective.feasibility(objective.trajectories(inside)) < 0.0:
+        start = _start(inside)
+        fit = fit_to_base(start, objective.flights, objective.feasibility,
+                          channels=_START_CHANNELS)
+        if not fit.feasible:
+            fit = fit_to_base(start, objective.flights, objective.feasibility)
+        inside, factor = _smoothed_start(fit.params, objective), fit.factor
+    margin = objective.margin(objective.trajectories(inside))
+    return BaseFit(inside, factor, margin, FIT_TOLERANCE, margin >= 0.0)
 
 
 class WorkspaceObjective:
@@ -228,11 +289,16 @@ class WorkspaceObjective:
         Perception error of (flights, trajectories); None leaves P out (w_p = 0).
     perception_weight : float
         w_p (module docstring).
+    fidelity : callable, optional
+        Worst cue-fidelity margin of the trajectories on the base's dynamics (≥ 0
+        feasible, :func:`washout.cue_fidelity.fidelity_margin`), a constraint beside
+        ``feasibility``.
     """
 
     def __init__(self, aircraft, flights: Sequence[FlightRecord], feasibility: Feasibility,
                  perception: Perception | None = None,
-                 perception_weight: float = PERCEPTION_WEIGHT) -> None:
+                 perception_weight: float = PERCEPTION_WEIGHT,
+                 fidelity: Feasibility | None = None) -> None:
         if not flights:
             raise InputError("workspace tuning needs at least one flight")
         if not math.isfinite(perception_weight) or perception_weight < 0:
@@ -240,6 +306,7 @@ class WorkspaceObjective:
         self.aircraft = aircraft
         self.flights = list(flights)
         self.feasibility = feasibility
+        self.fidelity = fidelity
         self.perception = perception
         self.perception_weight = perception_weight if perception is not None else 0.0
         self.weights = {(axis, task): adapt_weights(aircraft, axis, task, "visual-motion").weights
@@ -264,6 +331,13 @@ class WorkspaceObjective:
         """The flights through the full nonlinear washout ``params``."""
         return trajectories_from_records(self.flights, params)
 
+    def margin(self, trajectories: Sequence[SimulatorTrajectory]) -> float:
+        """The worst of the kinematic and the cue-fidelity margins (≥ 0 feasible)."""
+        margin = float(self.feasibility(trajectories))
+        if self.fidelity is not None:
+            margin = min(margin, float(self.fidelity(trajectories)))
+        return margin
+
     def evaluate(self, params: WashoutParameters) -> dict[str, object]:
         """``cost``, ``cost_j`` (J̄), ``perception`` (P), ``margin``, ``cells`` of ``params``."""
         self.evaluations += 1
@@ -271,7 +345,7 @@ class WorkspaceObjective:
         ratios = [min(cells[f"{a} {t}"] / self.cost_real_flight[(a, t)], UNSTABLE_COST)
                   for a, t in self.weights]
         trajectories = self.trajectories(params)
-        margin = float(self.feasibility(trajectories))
+        margin = self.margin(trajectories)
         perception = math.nan
         if self.perception is not None:
             perception = float(self.perception(self.flights, trajectories))
@@ -373,6 +447,7 @@ def tune_workspace_washout(
     perception_weight: float = PERCEPTION_WEIGHT,
     budget: str = "full",
     objective: WorkspaceObjective | None = None,
+    fidelity: Feasibility | None = None,
 ) -> WorkspaceTuning:
     """Tune all six channels of ``params`` for J + perception error, feasible on the base.
 
@@ -393,6 +468,9 @@ def tune_workspace_washout(
         :data:`BUDGETS` entry.
     objective : WorkspaceObjective, optional
         Reuse one (its pilot weights) across calls; built from the arguments otherwise.
+    fidelity : callable, optional
+        Cue-fidelity margin of the trajectories (:class:`WorkspaceObjective`), when
+        ``objective`` is not given.
 
     Returns
     -------
@@ -410,7 +488,7 @@ def tune_workspace_washout(
     settings = BUDGETS[budget]
     if objective is None:
         objective = WorkspaceObjective(aircraft, flights, feasibility, perception,
-                                       perception_weight)
+                                       perception_weight, fidelity)
     start_evaluations = objective.evaluations
     fit = _feasible_start(params, objective)
     x0 = _to_unit(parameter_vector(fit.params))

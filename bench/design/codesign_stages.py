@@ -22,6 +22,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from bench.motion_response import bench_cue_fidelity
 from models.codesign import co_design
 from models.geometry import BASELINE_PATH, HexapodGeometry, load_geometry, save_geometry
 from models.stroke_tradeoff import stroke_tradeoff
@@ -96,7 +97,7 @@ def tradeoff_stage(context, directory: Path) -> dict[str, Any]:
     start = load_washout_parameters(context.upstream["washout"].path("washout.json"))
     designs = stroke_tradeoff(config.aircraft, start, _records(context.upstream["flights"]),
                               _baseline(config), settings.strokes_m,
-                              budget=settings.tradeoff_budget)
+                              budget=settings.tradeoff_budget, cue_fidelity=bench_cue_fidelity())
     rows = []
     for design in designs:
         tuning = design.tuning.to_dict()
@@ -133,7 +134,7 @@ def codesign_stage(context, directory: Path) -> dict[str, Any]:
                        max_iterations=settings.max_iterations, tolerance=settings.tolerance,
                        budget=settings.budget, optimiser_iterations=settings.optimiser_iterations,
                        population=settings.population, seed=config.hexapod.seed,
-                       progress=context.progress)
+                       cue_fidelity=bench_cue_fidelity(), progress=context.progress)
     save_washout_parameters(result.params, directory / "washout.json")
     save_geometry(result.geometry, directory / "geometry.json")
     report = result.to_dict()

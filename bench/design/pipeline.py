@@ -72,6 +72,7 @@ from bench.design.verdict import design_verdict
 from bench.envelope_sweep import QUICK_SWEEP, SweepSettings, sweep_envelope
 from bench.fault_phases import scenario_matrix
 from bench.fault_scenario import CampaignSettings
+from bench.motion_response import measure_motion_response
 from bench.safety import followable_scale
 from bench.verify import verify_trajectory
 from models.geometry import BASELINE_PATH, HexapodGeometry, load_geometry, save_geometry
@@ -89,6 +90,7 @@ from pilot.progress import Progress
 from pilot.table import pilot_table
 from pilot.tasks import TASKS
 from pilot.validation import InputError
+from washout.cue_fidelity import cue_correlation
 from washout.envelope import DATA_DIR as ENVELOPE_DATA_DIR
 from washout.envelope import fit_envelope, load_envelope
 from washout.envelope_plot import plot_envelope_pairs
@@ -412,6 +414,7 @@ def _verification_stage(context: StageContext, directory: Path) -> dict[str, Any
     trajectories, scale = _deliverable(context)
     limit = context.config.bench.verify_duration_s
     bar = context.progress_bar("verification runs", len(trajectories))
+    response = measure_motion_response(geometry)  # what the tuning predicted the cues from
     rows = []
     for name, full in trajectories.items():
         keep = full.t_s <= full.t_s[0] + limit
@@ -429,6 +432,8 @@ def _verification_stage(context: StageContext, directory: Path) -> dict[str, Any
             "peak_leg_tracking_error_m": peaks["leg_tracking_error_m"],
             "constraint_violation_m": peaks["constraint_violation_m"],
             "specific_force_correlation": summary["specific_force"].get("correlation"),
+            "predicted_specific_force_correlation": cue_correlation(response, trajectory,
+                                                                    geometry.pilot_head_m),
             "failed_checks": [k for k, c in summary["checks"].items() if not c["passed"]],
             "checks": summary["checks"],
             "rrd": rrd,

@@ -42,10 +42,12 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 def codesign_table(codesign: Mapping[str, Any]) -> str:
     """One row per loop iteration: cost, J̄, perception error, k, feasibility margins."""
     rows = [[i, it["cost"], it["cost_j"], it["perception_error"], it["margin_tuned_base"],
-             it["k_before"], it["k"], it["margin_optimised_base"], it["cpu_s"]]
+             it["k_before"], it["k"], it["margin_optimised_base"],
+             it.get("rejected_geometries", 0), it["cpu_s"]]
             for i, it in enumerate(codesign.get("iterations", []))]
     table = _table(["iteration", "cost", "J̄", "perception error", "margin (tuned base)",
-                    "k before", "k (optimised base)", "margin (optimised base)", "CPU [s]"], rows)
+                    "k before", "k (optimised base)", "margin (optimised base)",
+                    "bases too soft for the cues", "CPU [s]"], rows)
     note = (f"<p>Converged: {codesign.get('converged')} (cost change &lt; tolerance and k ≥ 1); "
             f"final k = {_num(codesign.get('k'))}, final washout's feasibility margin on the "
             f"final base = {_num(codesign.get('final_margin'))}, stroke "
