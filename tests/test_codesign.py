@@ -1,11 +1,17 @@
 """Fig. 1's co-design loop: its stopping rule, the stroke choice, and full scale by default."""
 
+import numpy as np
 import pytest
 
 from bench.design.codesign_stages import choose_stroke
 from bench.design.config import DATA_DIR, load_design_config
 from bench.design.verdict import design_verdict
-from models.codesign import CODESIGN_TOLERANCE, codesign_converged
+from models.codesign import CODESIGN_TOLERANCE, GEOMETRY_CANDIDATES, co_design, codesign_converged
+from models.geometry import BASELINE_PATH, load_geometry
+from pilot.aircraft import load_aircraft
+from pilot.flight_file import read_flight_file
+from pilot.flight_generation import generate_flights
+from washout.washout_parameters import WRIGHT_FLYER_OPTIMAL_PATH, load_washout_parameters
 
 
 def test_loop_stops_on_a_cost_change_below_one_percent_with_k_at_least_one():
@@ -51,9 +57,56 @@ def test_verdict_fails_when_the_diagnostic_scaling_is_used_or_a_fitted_cw2_wins(
     assert verdict["failed"] == ["baseline_fit.lower_j", "baseline_fit.lower_perception"]
 
 
+@pytest.mark.parametrize(("lower", "flat", "passed"), [
+    (["pitch disturbance", "roll disturbance"], ["pitch maneuver", "roll maneuver"], True),
+    (["pitch disturbance", "roll disturbance"], ["pitch maneuver"], False),
+    ([], ["pitch disturbance", "roll disturbance", "pitch maneuver", "roll maneuver"], False),
+])
+def test_cells_where_the_pilot_ignores_motion_are_flat_not_lower(lower, flat, passed):
+    """A cell whose pilot has W_SCC = 0 has a J no washout changes: it counts as flat, and
+    the tuned set must be lower in every other cell (at least one)."""
+    fit = {"tuned": {"perception_error": 0.4}, "cw2_fitted": {"perception_error": 0.5},
+           "lower_j_cells": lower, "flat_j_cells": flat, "cells_total": 4,
+           "lower_perception": True}
+    verdict = design_verdict({"stages": [], "baseline_fit": fit})
+    assert ("baseline_fit.lower_j" not in verdict["failed"]) is passed
+
+
 def test_verdict_needs_fault_phases_from_two_flights():
     results = {"flights": [{"maneuver": "a"}, {"maneuver": "b"}],
                "faults": [{"passed": True, "safety_enabled": True, "trajectory": "a"}] * 2}
     assert design_verdict(results)["failed"] == ["faults.phase_flights"]
     results["faults"][1] = {"passed": True, "safety_enabled": True, "trajectory": "b"}
     assert design_verdict(results)["passed"]
+
+
+@pytest.mark.parametrize("accept", [False, True])
+def test_geometry_step_keeps_the_base_when_no_optimised_base_can_give_the_cues(
+        tmp_path, accept):
+    """A cue fidelity that fails on every base but the start one: the loop stays on the
+    start base and counts every candidate it passed over; one that holds everywhere: the
+    loop takes the optimised base whenever it holds more of the envelope."""
+    generate_flights(tmp_path, maneuvers=["bank_and_turn"], progress=False)
+    flights = [read_flight_file(p) for p in sorted(tmp_path.glob("*.csv"))]
+    start = load_geometry(BASELINE_PATH)
+    calls = []
+
+    def fidelity(geometry):
+        calls.append(geometry)
+        same = np.allclose(geometry.base_joints_m, start.base_joints_m) and np.allclose(
+            geometry.platform_joints_m, start.platform_joints_m)
+        return lambda trajectories: 1.0 if (accept or same) else -1.0
+
+    result = co_design(load_aircraft(None), load_washout_parameters(WRIGHT_FLYER_OPTIMAL_PATH),
+                       flights, start, max_iterations=1, budget="quick",
+                       optimiser_iterations=2, population=4, cue_fidelity=fidelity)
+    iteration = result.iterations[0]
+    if accept:
+        assert iteration.rejected_geometries == 0
+        assert result.k >= iteration.k_before
+    else:
+        assert iteration.rejected_geometries >= 1
+        assert iteration.rejected_geometries <= GEOMETRY_CANDIDATES
+        assert result.k == iteration.k_before
+        np.testing.assert_allclose(result.geometry.base_joints_m, start.base_joints_m)
+        np.testing.assert_allclose(result.geometry.platform_joints_m, start.platform_joints_m)

@@ -166,13 +166,22 @@ def baseline_fit_stage(context, directory: Path) -> dict[str, Any]:
                    "pilot": pilot_metrics(config.aircraft, sets[name])}
             for name, e in evaluated.items()}
     cells = list(rows["tuned"]["cells"])
-    lower_j = [cell for cell in cells
-               if evaluated["tuned"]["cells"][cell] < evaluated["cw2_fitted"]["cells"][cell]]
+    tuned_j, fitted_j = evaluated["tuned"]["cells"], evaluated["cw2_fitted"]["cells"]
+    lower_j = [cell for cell in cells if tuned_j[cell] < fitted_j[cell]]
+    # A cell whose real-flight pilot does not use the motion channel (W_SCC = 0): J cannot
+    # depend on the washout there, so no set can be lower; it is reported as such (and
+    # must come out equal, which checks the claim).
+    motionless = {f"{axis} {task}" for (axis, task), w in objective.weights.items()
+                  if w.W_SCC == 0.0}
+    flat_j = [cell for cell in cells if cell in motionless and cell not in lower_j
+              and math.isclose(tuned_j[cell], fitted_j[cell], rel_tol=1e-9)]
     report = {**rows, "fit_factor": fit.factor, "fit_feasible": fit.feasible,
-              "lower_j_cells": lower_j, "cells_total": len(cells),
+              "lower_j_cells": lower_j, "flat_j_cells": flat_j, "cells_total": len(cells),
               "lower_perception": rows["tuned"]["perception_error"]
               < rows["cw2_fitted"]["perception_error"]}
     tuned_p, fitted_p = rows["tuned"]["perception_error"], rows["cw2_fitted"]["perception_error"]
-    detail = (f"tuned lower J in {len(lower_j)}/{len(cells)} cells, perception "
+    detail = (f"tuned lower J in {len(lower_j)}/{len(cells)} cells"
+              + (f" ({len(flat_j)} where the pilot ignores motion: J does not depend on the "
+                 "washout)" if flat_j else "") + ", perception "
               f"{tuned_p:.3g} vs {fitted_p:.3g}")
     return {"detail": detail, "report": {"baseline_fit": report}}

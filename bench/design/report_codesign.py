@@ -87,7 +87,11 @@ def baseline_fit_table(fit: Mapping[str, Any]) -> str:
     return (_table(["cell", "J tuned", "J CW2 fitted", "U/E dist. tuned", "U/E dist. CW2 fitted",
                     "σ_e tuned [deg]", "σ_e CW2 fitted [deg]"], rows)
             + f"<p>CW2 gains scaled by {_num(fit.get('fit_factor'))} to fit the base "
-              f"(feasible: {fit.get('fit_feasible')}).</p>")
+              f"(feasible: {fit.get('fit_feasible')}).</p>"
+            + (f"<p>J does not depend on the washout in {html.escape(', '.join(flat))}: "
+               "the real-flight pilot does not use the motion channel there (W_SCC = 0), so "
+               "no washout can lower it; the two sets' J are equal there.</p>"
+               if (flat := fit.get("flat_j_cells")) else ""))
 
 
 def finding_cells(table1: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:

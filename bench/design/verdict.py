@@ -34,7 +34,10 @@ The checks, each with its value and limit, are read from the results mapping
     stroke margin, leg velocity, joint angles).
 ``baseline_fit.lower_j`` and ``baseline_fit.lower_perception``
     the co-designed set has a lower J than CW2 fitted to the same base in every
-    axis × task cell, and a lower total perception error.
+    axis × task cell, and a lower total perception error. A cell whose real-flight
+    pilot does not use the motion channel (W_SCC = 0, e.g. the c172p's maneuver
+    cells) has a J that no washout changes: it is listed as flat (its two J equal,
+    which is checked) and the limit is the other cells, at least one.
 ``hexapod.objective``
     the optimised base holds the whole motion envelope: k ≥ 1 (paper Fig. 13;
     k < 1 means the envelope is scaled by k to fit).
@@ -171,8 +174,9 @@ def design_checks(results: Mapping[str, Any]) -> list[Check]:
     fit = results.get("baseline_fit")
     if isinstance(fit, Mapping) and "lower_j_cells" in fit:
         lower, total = len(fit["lower_j_cells"]), fit["cells_total"]
-        checks.append(Check("baseline_fit.lower_j", "baseline_fit", lower, "=", total,
-                            "cells", lower == total))
+        flat = len(fit.get("flat_j_cells", []))
+        checks.append(Check("baseline_fit.lower_j", "baseline_fit", lower, "=", total - flat,
+                            "cells", lower >= 1 and lower == total - flat))
         checks.append(Check("baseline_fit.lower_perception", "baseline_fit",
                             _number(fit["tuned"]["perception_error"]), "≤",
                             _number(fit["cw2_fitted"]["perception_error"]), "1",
