@@ -130,7 +130,8 @@ def washout_envelope() -> dict[str, float]:
 def cue_fidelity() -> dict[str, float]:
     """The base's measured response and the cue correlation predicted from it, side by
     side with the bench's verification of the same trajectories (the peer it stands in
-    for during the tuning)."""
+    for during the tuning): CW2 fitted to the shipped base (kinematically feasible, as
+    every trajectory the tuning judges is), without and with a command smoothing."""
     import dataclasses
     import tempfile
     from pathlib import Path
@@ -139,39 +140,44 @@ def cue_fidelity() -> dict[str, float]:
     from bench.physics import BenchPhysics
     from bench.verify import verify_trajectory
     from models.geometry import OPTIMISED_PATH, load_geometry
+    from models.trajectory_feasibility import feasibility_margin
+    from pilot.flight_file import read_flight_file
     from pilot.flight_generation import generate_flights
+    from washout.base_fit import fit_to_base
     from washout.cue_fidelity import cue_correlation
-    from washout.envelope import trajectories_from_flights
+    from washout.envelope import trajectories_from_records
     from washout.washout_parameters import CommandSmoothing, load_washout_parameters
 
     geometry = load_geometry(OPTIMISED_PATH)
     physics = BenchPhysics(geometry)
     measure_s = timed(lambda: measure_motion_response(geometry, physics))
     response = measure_motion_response(geometry, physics)
-    smoothed = dataclasses.replace(load_washout_parameters(),
-                                   command_smoothing=CommandSmoothing(12.0, 100.0, 100.0))
     figures: dict[str, float] = {"cue_motion_response_measure_s": measure_s}
     with tempfile.TemporaryDirectory() as folder:
-        files = generate_flights(Path(folder), seed=0, progress=False)
-        for label, params in (("cw2", load_washout_parameters()), ("cw2_smoothed", smoothed)):
-            trajectories = trajectories_from_flights(files, params)
+        records = [read_flight_file(f) for f in generate_flights(Path(folder), seed=0,
+                                                                  progress=False)]
+    fitted = fit_to_base(load_washout_parameters(), records, feasibility_margin(geometry))
+    smoothed = dataclasses.replace(fitted.params,
+                                   command_smoothing=CommandSmoothing(12.0, 100.0, 100.0))
+    for label, params in (("cw2_fitted", fitted.params), ("cw2_fitted_smoothed", smoothed)):
+        trajectories = trajectories_from_records(records, params)
 
-            def predict(trajectories=trajectories):
-                return [cue_correlation(response, t, geometry.pilot_head_m) for t in trajectories]
+        def predict(trajectories=trajectories):
+            return [cue_correlation(response, t, geometry.pilot_head_m) for t in trajectories]
 
-            predicted = predict()
-            predict_s = timed(predict, repeat=3)
-            start = time.perf_counter()
-            measured = [verify_trajectory(geometry, t, physics=physics).summary[
-                "specific_force"]["correlation"] for t in trajectories]
-            figures |= {
-                f"cue_{label}_prediction_five_flights_s": predict_s,
-                f"cue_{label}_bench_five_flights_s": time.perf_counter() - start,
-                f"cue_{label}_prediction_max_abs_error": float(
-                    max(abs(p - m) for p, m in zip(predicted, measured, strict=True))),
-                f"cue_{label}_bench_min_correlation": float(min(measured)),
-                f"cue_{label}_predicted_min_correlation": float(min(predicted)),
-            }
+        predicted = predict()
+        predict_s = timed(predict, repeat=3)
+        start = time.perf_counter()
+        measured = [verify_trajectory(geometry, t, physics=physics).summary[
+            "specific_force"]["correlation"] for t in trajectories]
+        figures |= {
+            f"cue_{label}_prediction_five_flights_s": predict_s,
+            f"cue_{label}_bench_five_flights_s": time.perf_counter() - start,
+            f"cue_{label}_prediction_max_abs_error": float(
+                max(abs(p - m) for p, m in zip(predicted, measured, strict=True))),
+            f"cue_{label}_bench_min_correlation": float(min(measured)),
+            f"cue_{label}_predicted_min_correlation": float(min(predicted)),
+        }
     return figures
 
 
