@@ -114,6 +114,10 @@ def test_quick_tune_meets_the_cue_fidelity(aircraft, flights, start):
     assert result.feasible and fidelity(trajectories) >= 0.0
     assert feasibility_margin(geometry)(trajectories) >= 0.0
     assert result.params.command_smoothing is not None
+    again = tune_workspace_washout(
+        aircraft, result.params, flights, feasibility_margin(geometry), budget="quick",
+        fidelity=fidelity)
+    assert again.params.name == result.params.name == f"{start.name} workspace-tuned"
 
 
 def test_weight_sensitivity_reports_the_shift(aircraft, flights, start):

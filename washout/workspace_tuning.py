@@ -144,6 +144,8 @@ _FIRST_RADIUS, _RESTART_RADIUS = 0.1, 0.05
 #: COBYLA restarts from the best point while a run lowers the cost by more than this.
 _RESTART_GAIN = 1e-3
 _PROBE_STEP = 0.03
+#: Name of a tuned set; a set tuned again (the co-design's next pass) keeps one suffix.
+_TUNED_NAME = "{} workspace-tuned"
 _SMOOTHING = np.array([axis == "command_smoothing" for axis, *_ in PARAMETERS])
 #: Points of the start's search of the command smoothing (log grid over its bounds).
 _SMOOTHING_GRID = 12
@@ -529,7 +531,8 @@ def tune_workspace_washout(
     limits = _limits(u_best, result, evaluate, bool(settings["probe"]))
     values = _from_unit(u_best)
     tuned = dataclasses.replace(
-        with_parameter_vector(params, values, name=f"{params.name} workspace-tuned"),
+        with_parameter_vector(params, values, name=_TUNED_NAME.format(
+            params.name.removesuffix(_TUNED_NAME.format("")))),
         source=(f"washout.workspace_tuning ({budget} budget) from '{params.name}': all six "
                 "channels tuned for the mean J / J_real of the four loops (real-flight pilot "
                 f"weights fixed) + {objective.perception_weight:g} × the normalised "
