@@ -37,6 +37,7 @@ from bench.trajectory_driver import TrajectoryDriver, interpolate_poses
 from models.kinematics import inverse_kinematics
 from models.mjcf_model import MjcfSettings
 from pilot.validation import InputError, require_non_negative, require_positive, require_range
+from washout.cue_fidelity import pooled_correlation
 from washout.pose import POSE_DOFS
 
 __all__ = [
@@ -116,19 +117,18 @@ def _reference(geometry, trajectory, driver: TrajectoryDriver):
 def cue_agreement(measured: np.ndarray, intended: np.ndarray) -> dict[str, object]:
     """Correlation and rms error of measured against intended cues (M, 3).
 
-    ``correlation`` is Pearson's over all three axes together (each axis about
-    its own mean), so an axis with little motion weighs little;
+    ``correlation`` is Pearson's over all three axes together
+    (:func:`washout.cue_fidelity.pooled_correlation`);
     ``axis_correlation`` is per axis (None where the intended cue is constant).
     """
     dm = measured - measured.mean(axis=0)
     di = intended - intended.mean(axis=0)
-    denominator = np.sqrt(np.sum(dm * dm) * np.sum(di * di))
     per_axis = []
     for k in range(3):
         d = np.sqrt(np.sum(dm[:, k] ** 2) * np.sum(di[:, k] ** 2))
         per_axis.append(float(np.sum(dm[:, k] * di[:, k]) / d) if d > 1e-12 else None)
     return {
-        "correlation": float(np.sum(dm * di) / denominator) if denominator > 0 else None,
+        "correlation": pooled_correlation(measured, intended),
         "axis_correlation": per_axis,
         "rms_error": float(np.sqrt(np.mean(np.sum((measured - intended) ** 2, axis=1)))),
         "axis_rms_error": np.sqrt(np.mean((measured - intended) ** 2, axis=0)).tolist(),

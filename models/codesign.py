@@ -164,9 +164,19 @@ class CoDesign:
 GEOMETRY_CANDIDATES = 3
 
 
-def _fidelity(cue_fidelity: CueFidelity | None, geometry: HexapodGeometry):
-    """``cue_fidelity``'s margin on ``geometry``, or None."""
-    return None if cue_fidelity is None else cue_fidelity(geometry)
+def _fidelities(cue_fidelity: CueFidelity | None):
+    """Geometry → ``cue_fidelity``'s margin on it (or None), built once per geometry (a
+    build measures the base's response on the bench)."""
+    built: dict[HexapodGeometry, object] = {}
+
+    def of(geometry: HexapodGeometry):
+        if cue_fidelity is None:
+            return None
+        if geometry not in built:
+            built[geometry] = cue_fidelity(geometry)
+        return built[geometry]
+
+    return of
 
 
 def co_design(
@@ -224,6 +234,7 @@ def co_design(
         raise InputError(f"codesign max_iterations must be >= 1 (got {max_iterations})")
     geometry = base if stroke_m is None else scaled_stroke(base, stroke_m)
     perception = flight_perception(flights, geometry.pilot_head_m)
+    fidelity_of = _fidelities(cue_fidelity)
     iterations: list[CoDesignIteration] = []
     bar = Progress("co-design", max_iterations, enabled=progress)
     start, converged = params, False
@@ -231,7 +242,7 @@ def co_design(
         cpu = time.process_time()
         feasibility = feasibility_margin(geometry, stroke_margin_fraction)
         objective = WorkspaceObjective(aircraft, flights, feasibility, perception,
-                                       perception_weight, _fidelity(cue_fidelity, geometry))
+                                       perception_weight, fidelity_of(geometry))
         tuning = tune_workspace_washout(aircraft, start, flights, feasibility, budget=budget,
                                         objective=objective)
         trajectories = trajectories_from_records(flights, tuning.params)
@@ -245,13 +256,13 @@ def co_design(
         for candidate in sorted(candidates, key=lambda d: -d.objective.objective):
             if candidate.objective.objective < k_before:
                 break  # keep the better base: the optimiser's seed need not survive
-            fidelity = _fidelity(cue_fidelity, candidate.geometry)
+            fidelity = fidelity_of(candidate.geometry)
             if fidelity is None or fidelity(trajectories) >= 0.0:
                 geometry, k = candidate.geometry, candidate.objective.objective
                 break
             rejected += 1
         margin_after = feasibility_margin(geometry, stroke_margin_fraction)(trajectories)
-        fidelity = _fidelity(cue_fidelity, geometry)
+        fidelity = fidelity_of(geometry)
         if fidelity is not None:
             margin_after = min(margin_after, fidelity(trajectories))
         iterations.append(CoDesignIteration(tuning, envelope, geometry, k_before, k,

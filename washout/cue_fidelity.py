@@ -43,6 +43,7 @@ __all__ = [
     "cue_correlation",
     "fidelity_margin",
     "interpolate_response",
+    "pooled_correlation",
     "predicted_trajectory",
 ]
 
@@ -60,6 +61,16 @@ _PAD_SAMPLES = 256
 
 class MotionResponseError(InputError):
     """A motion response that cannot be used (shape, non-finite, zero, unsorted)."""
+
+
+def pooled_correlation(given: np.ndarray, intended: np.ndarray) -> float | None:
+    """Pearson's correlation of two (M, 3) cue series over the three axes together, each
+    axis about its own mean (so an axis with little motion weighs little); None when
+    either is constant."""
+    dg = given - given.mean(axis=0)
+    di = intended - intended.mean(axis=0)
+    denominator = np.sqrt(np.sum(dg * dg) * np.sum(di * di))
+    return float(np.sum(dg * di) / denominator) if denominator > 0 else None
 
 
 def interpolate_response(omega_nodes_rad_s: np.ndarray, values: np.ndarray,
@@ -125,13 +136,6 @@ class MotionResponse:
         return np.vstack([interpolate_response(self.omega_rad_s, row, omega_rad_s)
                           for row in self.response])
 
-    def bandwidth_rad_s(self) -> list[float | None]:
-        """Per pose component, the lowest measured frequency where |M| < 1/√2 [rad/s]."""
-        out: list[float | None] = []
-        for row in self.response:
-            below = np.flatnonzero(np.abs(row) < 1.0 / np.sqrt(2.0))
-            out.append(float(self.omega_rad_s[below[0]]) if below.size else None)
-        return out
 
 
 def predicted_trajectory(response: MotionResponse,
@@ -171,10 +175,8 @@ def cue_correlation(response: MotionResponse, trajectory: SimulatorTrajectory,
     """
     intended = trajectory.intended_specific_force_body(head_m)
     given = predicted_trajectory(response, trajectory).intended_specific_force_body(head_m)
-    di = intended - intended.mean(axis=0)
-    dg = given - given.mean(axis=0)
-    denominator = np.sqrt(np.sum(di * di) * np.sum(dg * dg))
-    return float(np.sum(di * dg) / denominator) if denominator > 0.0 else 1.0
+    correlation = pooled_correlation(given, intended)
+    return 1.0 if correlation is None else correlation  # a constant cue, given as it is
 
 
 def fidelity_margin(response: MotionResponse, head_m: Sequence[float],
