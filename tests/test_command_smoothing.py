@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy import signal
 
 from pilot.parameter_files import ParameterFileError
-from washout.classical_washout import ClassicalWashout
+from washout.classical_washout import ClassicalWashout, WashoutInputError
 from washout.simulator_trajectory import GRAVITY_M_S2
 from washout.washout_cueing import WashoutCueing
 from washout.washout_parameters import (
@@ -149,3 +149,11 @@ def test_smoothing_validator_property(omega, zeta):
     else:
         with pytest.raises(WashoutParameterError):
             CommandSmoothing(20.0, omega, 20.0, zeta)
+
+
+def test_corner_above_nyquist_is_refused_in_one_line():
+    params = dataclasses.replace(CW2, command_smoothing=CommandSmoothing(20.0, 20.0, 400.0))
+    with pytest.raises(WashoutInputError,
+                       match=r"^command_smoothing\.rotation_omega_rad_s = 400 rad/s must be "
+                             r"below the Nyquist frequency π/dt = 314\.2 rad/s"):
+        ClassicalWashout(params, DT)
