@@ -68,7 +68,7 @@ def _from_jsbsim(args: argparse.Namespace) -> int:
     print(f"control ranges: pitch {result.ranges['pitch']:.3f} rad, roll "
           f"{result.ranges['roll']:.3f} rad")
     for row in mode_table(result):
-        if row["relative_difference"] > 0.01:
+        if not row["matches"]:
             print(f"cuebench: warning: {row['axis']} mode {row['pole_real']:+.4g} "
                   f"±{row['pole_imag']:.4g}j differs by {row['relative_difference']:.1%} from "
                   "JSBSim's full linearisation: a dropped state (rpm, altitude) couples into it",

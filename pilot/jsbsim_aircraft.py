@@ -47,6 +47,8 @@ from pilot.validation import InputError
 __all__ = [
     "DEFAULT_ALTITUDE_M",
     "DEFAULT_THROTTLE",
+    "MODE_ABSOLUTE_TOLERANCE_RAD_S",
+    "MODE_RELATIVE_TOLERANCE",
     "JsbsimAircraft",
     "aircraft_from_jsbsim",
     "mode_table",
@@ -56,6 +58,10 @@ __all__ = [
 DEFAULT_ALTITUDE_M = 300.0
 #: Throttle of the default trim (cruise power), clipped to the aircraft's level-flight range.
 DEFAULT_THROTTLE = 0.75
+#: A reduced mode matches JSBSim's full linearisation within 1 % of the eigenvalue, or
+#: 1e-3 rad/s for the slow modes near the origin (the spiral: its rpm coupling is dropped).
+MODE_RELATIVE_TOLERANCE = 0.01
+MODE_ABSOLUTE_TOLERANCE_RAD_S = 1e-3
 #: Hosman's generic pilot: one lumped 0.2 s delay, no separate neuromotor filter.
 _GENERIC_PILOT = PilotModel(delay_s=0.2, neuromotor=False)
 #: The multisine of each axis × task (rms 0.05 rad, 2 rad/s low-pass; the c172p's).
@@ -135,8 +141,12 @@ def _untuned(aircraft: Aircraft) -> CostWeightTuning:
         for axis in AXES for task in TASKS), ())
 
 
-def mode_table(result: JsbsimAircraft) -> list[dict[str, float | str]]:
-    """Each pole of θ/δe and φ/δa next to the nearest eigenvalue of JSBSim's full system."""
+def mode_table(result: JsbsimAircraft) -> list[dict[str, float | str | bool]]:
+    """Each pole of θ/δe and φ/δa next to the nearest eigenvalue of JSBSim's full system.
+
+    ``matches``: within :data:`MODE_RELATIVE_TOLERANCE` of the eigenvalue, or
+    :data:`MODE_ABSOLUTE_TOLERANCE_RAD_S` for the slow modes near the origin.
+    """
     rows = []
     eig = result.linear.eigenvalues
     for axis in ("pitch", "roll"):
@@ -151,6 +161,8 @@ def mode_table(result: JsbsimAircraft) -> list[dict[str, float | str]]:
                 "omega_rad_s": omega, "damping": float(-pole.real / omega) if omega else 1.0,
                 "jsbsim_real": float(nearest.real), "jsbsim_imag": float(abs(nearest.imag)),
                 "relative_difference": float(abs(nearest - pole) / max(abs(nearest), 1e-12)),
+                "matches": bool(abs(nearest - pole) <= max(MODE_RELATIVE_TOLERANCE * abs(nearest),
+                                                           MODE_ABSOLUTE_TOLERANCE_RAD_S)),
             })
     return rows
 
@@ -213,6 +225,11 @@ aircraft = "{model}.toml"
 
 [flights]
 maneuver_file = "{model}_maneuvers.toml"
+
+[codesign]
+# A new aircraft has no stroke of its own: the design runs Fig. 1's loop at the
+# stroke its trade-off chooses (the smallest within stroke_cost_tolerance of the best).
+choose_stroke = true
 """
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,11 @@ from bench.design.cli import main
 from bench.design.config import load_design_config
 from pilot.aircraft import AircraftError, load_aircraft
 from pilot.flight_generation import _trim
+from pilot.jsbsim_aircraft import (
+    _DESIGN_TEMPLATE,
+    MODE_ABSOLUTE_TOLERANCE_RAD_S,
+    MODE_RELATIVE_TOLERANCE,
+)
 from pilot.jsbsim_model import (
     JsbsimModelError,
     _trimmed,
@@ -48,17 +54,18 @@ def test_flight_trim_at_the_solved_throttle_flies_the_trim_airspeed(c172p_trim):
     assert _trim(slower, 300.0).airspeed_m_s < 54.0
 
 
-def test_linear_modes_match_jsbsim_eigenvalues(c172p_trim):
-    model = linearise(c172p_trim)
-    assert (model.pitch_nose_up_sign, model.roll_right_sign) == (-1.0, 1.0)  # c172p FCS
-    poles = np.concatenate([model.pitch.poles(), model.roll.poles()])
+@pytest.mark.parametrize(("model", "airspeed_m_s"), [("c172p", 55.0), ("pa28", 48.0)])
+def test_linear_modes_match_jsbsim_eigenvalues(model, airspeed_m_s):
+    linear = linearise(trim_level_flight(model, airspeed_m_s, 300.0, check_hold=False))
+    assert (linear.pitch_nose_up_sign, linear.roll_right_sign) == (-1.0, 1.0)  # their FCS
+    poles = np.concatenate([linear.pitch.poles(), linear.roll.poles()])
     assert len(poles) == 8
     for pole in poles:
-        nearest = model.eigenvalues[np.argmin(np.abs(model.eigenvalues - pole))]
-        # 1 % of the mode, or 1e-3 rad/s for the slow spiral (its coupling to rpm is dropped)
-        assert abs(nearest - pole) <= max(0.01 * abs(nearest), 1e-3), (pole, nearest)
+        nearest = linear.eigenvalues[np.argmin(np.abs(linear.eigenvalues - pole))]
+        assert abs(nearest - pole) <= max(MODE_RELATIVE_TOLERANCE * abs(nearest),
+                                          MODE_ABSOLUTE_TOLERANCE_RAD_S), (pole, nearest)
     # Nose-up elevator gives a positive pitch attitude at high frequency.
-    assert model.pitch.num[0][0][0] > 0.0 and model.roll.num[0][0][0] > 0.0
+    assert linear.pitch.num[0][0][0] > 0.0 and linear.roll.num[0][0][0] > 0.0
 
 
 def test_aircraft_that_will_not_trim_is_one_line_exit_2(tmp_path, capsys):
@@ -114,3 +121,11 @@ def test_shipped_c172p_flies_at_the_speed_it_was_linearised_at():
     linearised_at = maneuvers.setup.trim_guess[0]  # the trim airspeed of the aircraft file
     altitude = maneuvers.maneuvers[0].altitude_m
     assert_allclose(_trim(maneuvers.setup, altitude).airspeed_m_s, linearised_at, rtol=0.01)
+
+
+def test_a_generated_design_runs_at_the_stroke_its_trade_off_chooses():
+    data = Path(__file__).parents[1] / "bench" / "data"
+    generated = tomllib.loads(_DESIGN_TEMPLATE.format(model="pa28", config="pa28_design.toml"))
+    assert generated["codesign"] == {"choose_stroke": True}
+    assert load_design_config(data / "c172p_design.toml").codesign.choose_stroke is True
+    assert load_design_config(data / "wright_flyer_design.toml").codesign.choose_stroke is False
