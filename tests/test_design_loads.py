@@ -12,9 +12,10 @@ import shutil
 
 import pytest
 
-import bench.design.pipeline as pipeline
+import bench.design.bench_stages as bench_stages
 from bench.design.config import DesignConfigError, load_design_config, quick_config
-from bench.design.pipeline import STAGES, Stage, run_design
+from bench.design.pipeline import STAGES, run_design
+from bench.design.stage import Stage
 from bench.envelope_sweep import QUICK_SWEEP, MemberLoad, SweepResult, SweepSettings
 from models import OPTIMISED_PATH
 from models.workspace import WRIGHT_FLYER_ENVELOPE_PATH
@@ -45,7 +46,7 @@ def _run(tmp_path, monkeypatch, config, result, objective=1.1):
         shutil.copy(OPTIMISED_PATH, directory / "geometry.json")
         return {"objective": objective}
 
-    monkeypatch.setattr(pipeline, "sweep_envelope", fake_sweep)
+    monkeypatch.setattr(bench_stages, "sweep_envelope", fake_sweep)
     loads = next(stage for stage in STAGES if stage.name == "loads")
     stages = (Stage("envelope", (), lambda c: None, envelope_stage),
               Stage("hexapod", (), lambda c: None, hexapod_stage), loads)

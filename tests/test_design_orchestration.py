@@ -6,8 +6,9 @@ import json
 import matplotlib.pyplot as plt
 
 from bench.design.config import load_design_config
-from bench.design.pipeline import Stage, StageUnavailable, run_design
+from bench.design.pipeline import run_design
 from bench.design.report import report_references
+from bench.design.stage import Stage, StageUnavailable
 
 CONFIG = load_design_config()
 

@@ -1,7 +1,9 @@
 """The integrated design of paper Fig. 1: the application on top of every stage library.
 
 Its modules: :mod:`~bench.design.pipeline` (the stages in order, their caching and
-the report's I/O), :mod:`~bench.design.config` (the one TOML file of a design),
+the report's I/O), :mod:`~bench.design.stage` (what a stage is),
+:mod:`~bench.design.codesign_stages` and :mod:`~bench.design.bench_stages` (the
+co-design's and the bench's stages), :mod:`~bench.design.config` (the one TOML file of a design),
 :mod:`~bench.design.cache` (stage results keyed by the hash of their inputs),
 :mod:`~bench.design.feedback` (Fig. 1's feedback step), :mod:`~bench.design.report`
 (``index.html`` and the Markdown summary) and :mod:`~bench.design.cli` (the

@@ -1,7 +1,7 @@
 """The design's Fig. 1 loop stages: stroke trade-off, co-design, and the fitted-CW2 baseline.
 
 Each stage is a thin call of its owner and writes its files and report sections
-(the stage protocol of :mod:`bench.design.pipeline`):
+(the stage protocol of :mod:`bench.design.stage`):
 
 * ``tradeoff``: :func:`models.stroke_tradeoff.stroke_tradeoff` (the best feasible
   washout at each stroke) with the pilot metrics of each design
@@ -22,6 +22,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from bench.design.stage import figure
 from bench.motion_response import bench_cue_fidelity
 from models.codesign import co_design
 from models.geometry import BASELINE_PATH, HexapodGeometry, load_geometry, save_geometry
@@ -40,10 +41,6 @@ __all__ = ["baseline_fit_stage", "choose_stroke", "codesign_stage", "pilot_metri
 
 #: Table 1 columns reported as the pilot metrics of a design.
 PILOT_METRICS = ("std_error_deg", "crossover_rad_s", "phase_margin_deg", "pilot_distance")
-
-
-def _figure(title: str, path: str, caption: str = "") -> dict[str, str]:
-    return {"group": "codesign", "title": title, "path": path, "caption": caption}
 
 
 def _records(flights) -> list[FlightRecord]:
@@ -108,9 +105,9 @@ def tradeoff_stage(context, directory: Path) -> dict[str, Any]:
                      "pilot": pilot_metrics(config.aircraft, design.tuning.params)})
     chosen = choose_stroke(rows, settings.stroke_cost_tolerance)
     plot_stroke_tradeoff(rows, directory / "stroke_tradeoff.png")
-    figures = [_figure("Stroke trade-off", "stroke_tradeoff.png",
-                       "Cost, perception error and pilot metrics of the best feasible "
-                       "washout at each stroke.")]
+    figures = [figure("codesign", "Stroke trade-off", "stroke_tradeoff.png",
+                      "Cost, perception error and pilot metrics of the best feasible "
+                      "washout at each stroke.")]
     detail = ", ".join(f"{r['stroke_m']:g} m: {r['cost']:.3g}{'' if r['feasible'] else ' (inf.)'}"
                        for r in rows)
     return {"detail": detail, "chosen_stroke_m": chosen, "figures": figures,

@@ -1,0 +1,224 @@
+"""The bench's stages of the integrated design: the optimised base on the MuJoCo bench.
+
+Paper Fig. 1 ends its forward path with step 4, the motion base designed to hold
+the simulator trajectories (stage ``hexapod`` of :mod:`bench.design.pipeline`).
+These stages take that base and the trajectories onto the MuJoCo bench and close
+Fig. 1's loop (the stage protocol of :mod:`bench.design.stage`):
+
+* ``verification``: every simulator trajectory driven through the base
+  (:func:`bench.verify.verify_trajectory`), with the cue correlation the tuning
+  predicted (:func:`washout.cue_fidelity.cue_correlation`);
+* ``faults``: the fault campaign (:func:`bench.fault_phases.scenario_matrix`,
+  :func:`bench.campaign.run_campaign`): runaway, valve-0 and pressure loss;
+* ``loads``: the envelope sweep (:func:`bench.envelope_sweep.sweep_envelope`),
+  the peak load in every member against its design load;
+* ``feedback``: Fig. 1's feedback step, the whole-chain OMCT measured on the bench
+  back in the pilot loop (:func:`bench.design.feedback.iterate_feedback`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from bench.campaign import run_campaign
+from bench.chain_omct_plot import plot_chain_omct
+from bench.design.config import DesignConfig
+from bench.design.feedback import iterate_feedback
+from bench.design.stage import StageContext, figure, simulator_trajectories
+from bench.envelope_sweep import QUICK_SWEEP, SweepSettings, sweep_envelope
+from bench.fault_phases import scenario_matrix
+from bench.fault_scenario import CampaignSettings
+from bench.motion_response import measure_motion_response
+from bench.safety import followable_scale
+from bench.verify import verify_trajectory
+from models.geometry import HexapodGeometry, load_geometry
+from pilot.parameter_files import parameters_to_mapping
+from pilot.tasks import TASKS
+from washout.cue_fidelity import cue_correlation
+from washout.envelope import load_envelope
+from washout.simulator_trajectory import SimulatorTrajectory
+from washout.washout_parameters import load_washout_parameters, save_washout_parameters
+
+__all__ = ["fault_inputs", "faults_stage", "feedback_stage", "loads_inputs", "loads_stage",
+           "verification_inputs", "verification_stage"]
+
+
+def _geometry(context: StageContext) -> HexapodGeometry:
+    """The optimised geometry of the hexapod stage, loaded once per design run."""
+    return context.once("geometry", lambda: load_geometry(
+        context.upstream["hexapod"].path("geometry.json")))
+
+
+def _deliverable(context: StageContext) -> tuple[dict[str, SimulatorTrajectory], float]:
+    """The simulator trajectories the optimised base is driven with, and their scale.
+
+    The washout's own trajectories (scale 1.0). Only the diagnostic
+    ``bench.scale_to_workspace`` (off by default; the verdict fails when it is on)
+    scales them about the neutral pose after the washout by
+    :func:`bench.safety.followable_scale`: not a washout's command. Computed once
+    per design run.
+    """
+    def compute() -> tuple[dict[str, SimulatorTrajectory], float]:
+        stage, hexapod = context.upstream["trajectories"], context.upstream["hexapod"]
+        names = [row["maneuver"] for row in stage.data["trajectories"]]
+        originals = dict(zip(names, simulator_trajectories(stage), strict=True))
+        if not context.config.bench.scale_to_workspace or hexapod.data["objective"] >= 1.0:
+            return originals, 1.0
+        scale = followable_scale(_geometry(context), originals.values(),
+                                 context.config.faults.safety)
+        if scale == 1.0:
+            return originals, 1.0
+        return {name: SimulatorTrajectory(t.t_s, scale * t.pose, scale * t.velocity,
+                                          scale * t.acceleration)
+                for name, t in originals.items()}, scale
+
+    return context.once("deliverable", compute)
+
+
+def verification_inputs(config: DesignConfig) -> dict[str, Any]:
+    """The verification stage's configuration slice: the bench and the safety limits."""
+    return {"bench": parameters_to_mapping(config.bench),
+            "safety": parameters_to_mapping(config.faults.safety)}
+
+
+def verification_stage(context: StageContext, directory: Path) -> dict[str, Any]:
+    """Stage 7a: every simulator trajectory on the MuJoCo bench with the optimised base."""
+    geometry = _geometry(context)
+    trajectories, scale = _deliverable(context)
+    limit = context.config.bench.verify_duration_s
+    bar = context.progress_bar("verification runs", len(trajectories))
+    response = measure_motion_response(geometry)  # what the tuning predicted the cues from
+    rows = []
+    for name, full in trajectories.items():
+        keep = full.t_s <= full.t_s[0] + limit
+        trajectory = SimulatorTrajectory(full.t_s[keep], full.pose[keep], full.velocity[keep],
+                                         full.acceleration[keep])
+        rrd = f"{name}.rrd"
+        summary = verify_trajectory(geometry, trajectory, rrd_path=directory / rrd).summary
+        peaks = summary["peaks"]
+        rows.append({
+            "flight": name,
+            "trajectory_scale": scale,
+            "passed": summary["passed"],
+            "duration_s": summary["duration_s"],
+            "peak_leg_force_n": peaks["leg_force_n"],
+            "peak_leg_tracking_error_m": peaks["leg_tracking_error_m"],
+            "constraint_violation_m": peaks["constraint_violation_m"],
+            "specific_force_correlation": summary["specific_force"].get("correlation"),
+            "predicted_specific_force_correlation": cue_correlation(response, trajectory,
+                                                                    geometry.pilot_head_m),
+            "failed_checks": [k for k, c in summary["checks"].items() if not c["passed"]],
+            "checks": summary["checks"],
+            "rrd": rrd,
+        })
+        (directory / f"{name}.json").write_text(json.dumps(summary, indent=1), "utf-8")
+        bar.advance(f"{name}: {'pass' if summary['passed'] else 'FAIL'}")
+    passed = sum(row["passed"] for row in rows)
+    detail = f"{passed}/{len(rows)} runs pass" + (
+        f" (diagnostic: trajectories scaled by {scale:.3f}, not a washout's command)"
+        if scale != 1.0 else " at scale 1.0")
+    return {"detail": detail, "report": {"verification": rows}}
+
+
+def fault_inputs(config: DesignConfig) -> dict[str, Any]:
+    """The faults stage's configuration slice: the campaign and the diagnostic scaling."""
+    return {"faults": parameters_to_mapping(config.faults),
+            "scale_to_workspace": config.bench.scale_to_workspace}
+
+
+def faults_stage(context: StageContext, directory: Path) -> dict[str, Any]:
+    """Stage 7b: the fault campaign on the optimised base (runaway, valve-0, pressure loss).
+
+    The campaign (:func:`bench.fault_phases.scenario_matrix`) places each leg's faults at
+    the most demanding moments of all the simulator trajectories.
+    """
+    settings = context.config.faults
+    geometry = _geometry(context)
+    trajectories, scale = _deliverable(context)
+    campaign = CampaignSettings(safety=settings.safety)
+    scenarios = scenario_matrix(geometry, trajectories, settings.types, settings.legs, campaign,
+                                safety=(True, False) if settings.unguarded else (True,))
+    results = run_campaign(geometry, trajectories, scenarios, campaign, rrd_dir=directory,
+                           workers=settings.workers or None, progress=context.progress)
+    rows = []
+    for scenario, result in zip(scenarios, results, strict=True):
+        # A guarded scenario must pass; an unguarded one must be flagged (exceed a limit).
+        expected = result.passed if result.safety_enabled else bool(result.exceeded)
+        row = {"scenario": result.name, "passed": expected, "fault_type": scenario.fault.type,
+               "leg": scenario.fault.leg, "trajectory_scale": scale,
+               "verdict": ("pass" if result.passed else "FAIL") if result.safety_enabled
+               else ("flagged" if result.exceeded else "not flagged"),
+               "trajectory": scenario.phase.trajectory,
+               "failed_checks": ", ".join(k for k, ok in result.checks if not ok)}
+        row.update({key: value for key, value in result.to_dict().items()
+                    if not isinstance(value, Mapping | list)
+                    and key not in ("name", "rrd_path", "passed")})
+        rrd = f"{result.name}.rrd"
+        if (directory / rrd).exists():
+            row["rrd"] = rrd
+        rows.append(row)
+    guarded = [row for row, s in zip(rows, scenarios, strict=True) if s.safety_enabled]
+    flagged = [row for row, s in zip(rows, scenarios, strict=True) if not s.safety_enabled]
+    detail = f"{sum(r['passed'] for r in guarded)}/{len(guarded)} guarded scenarios pass"
+    if scale != 1.0:
+        detail += f" (diagnostic: trajectories scaled by {scale:.3f}, not a washout's command)"
+    if flagged:
+        detail += f", {sum(r['passed'] for r in flagged)}/{len(flagged)} unguarded flagged"
+    return {"detail": detail, "report": {"faults": rows}}
+
+
+def loads_inputs(config: DesignConfig) -> dict[str, Any]:
+    """The loads stage's configuration slice: the sweep (``"full"`` or ``"quick"``)."""
+    return {"loads_sweep": config.bench.loads_sweep}
+
+
+def loads_stage(context: StageContext, directory: Path) -> dict[str, Any]:
+    """Stage 7c: the envelope sweep on the optimised base (:func:`bench.envelope_sweep.
+    sweep_envelope`): the peak load in every member against its design load.
+
+    The sweep covers the envelope scaled by min(1, k) (what the base reaches; the
+    ``hexapod.objective`` check fails when k < 1); ``bench.loads_sweep = "quick"`` runs
+    :data:`bench.envelope_sweep.QUICK_SWEEP`.
+    """
+    objective = context.upstream["hexapod"].data["objective"]
+    if objective <= 0.0:  # no part of the envelope to sweep: the scale check fails
+        return {"detail": f"the base holds none of the envelope (k = {objective:.3g}): no sweep",
+                "report": {"loads": {"scale": 0.0, "objective": objective, "passed": False,
+                                     "members": [], "sweep": context.config.bench.loads_sweep}}}
+    envelope = load_envelope(context.upstream["envelope"].path("envelope.json"))
+    quick = context.config.bench.loads_sweep == "quick"
+    result = sweep_envelope(_geometry(context), envelope, QUICK_SWEEP if quick else SweepSettings(),
+                            workers=context.config.faults.workers or None,
+                            progress=context.progress)
+    report = result.to_dict()
+    report.pop("rrd_paths")
+    report["sweep"] = context.config.bench.loads_sweep
+    worst = result.worst
+    detail = (f"worst {worst.member}: margin {worst.margin:.3f}, {result.trajectories} "
+              f"trajectories at envelope scale {result.scale:.3f}")
+    return {"detail": detail, "report": {"loads": report}}
+
+
+def feedback_stage(context: StageContext, directory: Path) -> dict[str, Any]:
+    """Stage 8, Fig. 1's feedback: the whole-chain OMCT measured on the bench, back in the
+    pilot loop (:func:`bench.design.feedback.iterate_feedback`); one OMCT plot per iteration."""
+    config = context.config
+    final = load_washout_parameters(context.upstream["codesign"].path("washout.json"))
+    washouts = dict.fromkeys(TASKS, final)  # the co-designed set serves both tasks
+    washouts, report = iterate_feedback(
+        config.aircraft, _geometry(context), washouts, config.washout.simulation_delay_s,
+        config.bench, config.feedback, progress=context.progress)
+    figures = []
+    for iteration, record in enumerate(report["iterations"]):
+        name = f"omct_chain_{iteration}.png"
+        plot_chain_omct(record["omct"], directory / name,
+                        f"OMCT of '{record['washout']['maneuver']}': washout alone and on the "
+                        "optimised bench")
+        figures.append(figure("omct", f"OMCT, whole chain (iteration {iteration})", name,
+                              "Dashed: washout alone; solid: measured on the MuJoCo bench."))
+    for task, params in washouts.items():
+        save_washout_parameters(params, directory / f"washout_final_{task}.json")
+    return {"detail": report["verdict"], "report": {"feedback": report}, "figures": figures}
