@@ -497,6 +497,7 @@ def jsbsim_aircraft() -> dict[str, float]:
         "c172p_trim_throttle": result.trim.throttle_norm,
         "c172p_max_mode_difference_fraction": float(
             np.max([row["relative_difference"] for row in rows])),
+        "c172p_modes_outside_tolerance": float(sum(not row["matches"] for row in rows)),
     }
     for adaptation in result.tuning.adaptations:
         key = f"c172p_crossover_{adaptation.axis}_{adaptation.task}_rad_s"
