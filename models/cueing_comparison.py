@@ -34,7 +34,7 @@ from pilot.flight_file import FlightRecord
 from pilot.validation import InputError
 from washout.classical_washout import ClassicalWashout
 from washout.mpc_cueing import MpcStatistics
-from washout.mpc_parameters import MpcParameters
+from washout.mpc_parameters import MpcParameters, load_mpc_parameters
 from washout.omct import (
     DEFAULT_AMPLITUDES,
     OMCT_TESTS,
@@ -120,7 +120,8 @@ def compare_cueing(geometry: HexapodGeometry, flights: Sequence[FlightRecord],
     classical : WashoutParameters
         The classical set to compare with (the workspace-fitted, tuned set).
     mpc : MpcParameters, optional
-        Default the shipped MPC set.
+        Default the shipped MPC set; a set with ``rotation_feedforward`` feeds
+        ``classical``'s rotational channel forward (the hybrid).
     names : sequence of str, optional
         Flight names, for the feasibility report.
     omct : bool
@@ -145,7 +146,9 @@ def compare_cueing(geometry: HexapodGeometry, flights: Sequence[FlightRecord],
     dt = 1.0 / rates.pop()
     results = {}
     cw = ClassicalWashout(classical, dt)
-    model = mpc_cueing(geometry, mpc, dt)
+    mpc = mpc if mpc is not None else load_mpc_parameters()
+    model = mpc_cueing(geometry, mpc, dt,
+                       feedforward=classical if mpc.rotation_feedforward else None)
     for key, chain in (("classical", cw), ("mpc", model)):
         trajectories, statistics = [], MpcStatistics()
         for flight in flights:

@@ -21,6 +21,7 @@ from models.trajectory_feasibility import DEFAULT_STROKE_MARGIN_FRACTION
 from pilot.validation import require_range
 from washout.mpc_cueing import LegLimits, MpcCueing
 from washout.mpc_parameters import MpcParameters, load_mpc_parameters
+from washout.washout_parameters import WashoutParameters
 
 __all__ = ["HexapodLegs", "leg_limits", "mpc_cueing"]
 
@@ -56,7 +57,8 @@ def leg_limits(geometry: HexapodGeometry,
 def mpc_cueing(geometry: HexapodGeometry, params: MpcParameters | None = None,
                dt_s: float = 0.01, *,
                stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION,
-               enforce_deadline: bool = False) -> MpcCueing:
+               enforce_deadline: bool = False,
+               feedforward: WashoutParameters | None = None) -> MpcCueing:
     """The MPC cueing of ``geometry``: its legs, its limits, matched at the pilot's head.
 
     Parameters
@@ -66,6 +68,9 @@ def mpc_cueing(geometry: HexapodGeometry, params: MpcParameters | None = None,
         Default: the shipped set (:func:`washout.mpc_parameters.load_mpc_parameters`).
     dt_s : float
         Output sample time [s].
+    feedforward : WashoutParameters, optional
+        The classical set whose rotational channel a set with
+        ``rotation_feedforward`` feeds forward (:class:`washout.mpc_cueing.MpcCueing`).
 
     Examples
     --------
@@ -76,4 +81,5 @@ def mpc_cueing(geometry: HexapodGeometry, params: MpcParameters | None = None,
     """
     return MpcCueing(params if params is not None else load_mpc_parameters(), dt_s,
                      HexapodLegs(geometry), leg_limits(geometry, stroke_margin_fraction),
-                     head_offset_m=geometry.pilot_head_m, enforce_deadline=enforce_deadline)
+                     head_offset_m=geometry.pilot_head_m, enforce_deadline=enforce_deadline,
+                     feedforward=feedforward)

@@ -12,15 +12,18 @@ from models.kinematics import inverse_kinematics
 from models.leg_constraints import HexapodLegs, leg_limits, mpc_cueing
 from models.trajectory_feasibility import trajectory_feasibility
 from pilot.flight_file import FlightRecord, write_flight_file
-from washout.mpc_cueing import MpcCueing, perception_system
+from washout.classical_washout import ClassicalWashout
+from washout.mpc_cueing import MpcCueing, perception_system, rotation_feedforward_system
 from washout.mpc_parameters import (
+    MPC_HYBRID_PATH,
     MPC_PATH,
     MpcParameterError,
     MpcParameters,
     load_mpc_parameters,
 )
 from washout.perception import PerceptionModel
-from washout.simulator_trajectory import GRAVITY_M_S2, read_trajectory_csv
+from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory, read_trajectory_csv
+from washout.washout_parameters import CommandSmoothing, load_washout_parameters
 
 DT = 0.01
 REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
@@ -216,3 +219,105 @@ def test_cli_compare_json_keys(capsys, tmp_path):
     total = result["total_error_reduction"]
     assert_allclose(total, 1 - mpc["perception_error_total"] / classical[
         "perception_error_total"])
+
+
+# The hybrid: the classical rotational channel fed forward, the MPC on top of it.
+
+@pytest.fixture(scope="module")
+def classical():
+    """CW2 with a command smoothing (the feed-forward needs one)."""
+    return dataclasses.replace(load_washout_parameters(),
+                               command_smoothing=CommandSmoothing(60.0, 60.0, 60.0))
+
+
+def _rotation_only(params):
+    """The classical set with the translational channels off (the tilt then has no input)."""
+    off = {name: dataclasses.replace(getattr(params, name), gain=0.0)
+           for name in ("surge", "sway", "heave")}
+    return dataclasses.replace(params, **off)
+
+
+def _pitch_doublet(amplitude_rad_s, n=800):
+    w = np.zeros((n, 3))
+    w[50:150, 1], w[150:250, 1] = amplitude_rad_s, -amplitude_rad_s
+    return np.tile(REST, (n, 1)), w
+
+
+def _feedforward_response(classical, geometry, w):
+    """Feed-forward outputs (N, 15) at the sample time, zero-order hold, from rest."""
+    system = control.sample_system(
+        rotation_feedforward_system(classical, PerceptionModel(), geometry.pilot_head_m), DT)
+    return control.forced_response(system, U=w.T).outputs.T
+
+
+def test_feedforward_is_the_classical_rotational_channel(classical, geometry):
+    # Against the classical washout's own kernel (Tustin, Euler-rate kinematics) with the
+    # translational channels off: roll and pitch sines at 1 and 2.5 rad/s.
+    t = np.arange(600) * DT
+    w = np.column_stack([0.03 * np.sin(t), 0.05 * np.sin(2.5 * t), np.zeros_like(t)])
+    reference = ClassicalWashout(_rotation_only(classical), DT).run(np.tile(REST, (600, 1)), w)
+    y = _feedforward_response(classical, geometry, w)
+    for axis in (0, 1):
+        angle, rate = reference.pose[:, 3 + axis], reference.velocity[:, 3 + axis]
+        # ZOH against Tustin with feedthrough: within 2 % (angle) and 5 % (rate) of the peak.
+        assert_allclose(y[:, 6 + axis], angle, atol=0.02 * np.abs(angle).max())
+        assert_allclose(y[:, 9 + axis], rate, atol=0.05 * np.abs(rate).max())
+
+
+def test_feedforward_is_superposed_on_the_mpc_output(classical, geometry):
+    # With the perceived errors weighed next to nothing, the QP's own part stays at rest
+    # and the output is the feed-forward alone (linear, from rest).
+    f, w = _pitch_doublet(0.1)
+    params = dataclasses.replace(load_mpc_parameters(MPC_HYBRID_PATH), force_weight=1e-9,
+                                 rate_weight=0.0)
+    trajectory = mpc_cueing(geometry, params, DT, feedforward=classical).run(f, w)
+    y = _feedforward_response(classical, geometry, w)
+    assert_allclose(trajectory.pose[:, 3:], y[:, 6:9], atol=1e-6)
+    assert_allclose(trajectory.velocity[:, 3:], y[:, 9:12], atol=1e-5)
+    assert_allclose(trajectory.pose[:, :3], 0.0, atol=1e-6)
+
+
+def test_hybrid_keeps_the_whole_pose_inside_the_stroke_margin(classical, geometry):
+    # A 0.6 rad/s pitch doublet: the feed-forward alone takes a leg beyond the stroke margin;
+    # the QP limits the legs on the whole pose and keeps every leg inside, without fallback.
+    f, w = _pitch_doublet(0.6)
+    alone = ClassicalWashout(_rotation_only(classical), DT).run(f, w)
+    rotation = np.hstack([np.zeros((len(w), 3)), alone.pose[:, 3:]])
+    rates = np.hstack([np.zeros((len(w), 3)), alone.velocity[:, 3:]])
+    accelerations = np.hstack([np.zeros((len(w), 3)), alone.acceleration[:, 3:]])
+    feedforward_only = SimulatorTrajectory(alone.t_s, rotation, rates, accelerations)
+    assert trajectory_feasibility(geometry, [feedforward_only]).worst_margin < 0.0
+    hybrid = mpc_cueing(geometry, load_mpc_parameters(MPC_HYBRID_PATH), DT,
+                        feedforward=classical)
+    trajectory = hybrid.run(f, w)
+    assert trajectory_feasibility(geometry, [trajectory]).worst_margin >= 0.0
+    assert hybrid.statistics.fallbacks == 0
+
+
+def test_hybrid_shipped_set_feeds_rotation_forward():
+    params = load_mpc_parameters(MPC_HYBRID_PATH)
+    assert params.rotation_feedforward
+    assert dataclasses.replace(params, rotation_feedforward=False) == dataclasses.replace(
+        load_mpc_parameters(), name=params.name, source=params.source, rate_weight=18.0)
+
+
+@pytest.mark.parametrize("hybrid, smoothing, message", [
+    (True, True, None),
+    (True, None, "rotation_feedforward = true needs the classical set"),
+    (False, True, "a feed-forward classical set was given but rotation_feedforward is false"),
+    (True, False, "rotation_feedforward needs a classical set with command_smoothing"),
+])
+def test_feedforward_mismatch_is_named(classical, geometry, hybrid, smoothing, message):
+    params = dataclasses.replace(load_mpc_parameters(MPC_HYBRID_PATH),
+                                 rotation_feedforward=hybrid)
+    feedforward = {True: classical, False: load_washout_parameters(), None: None}[smoothing]
+    if message is None:
+        mpc_cueing(geometry, params, DT, feedforward=feedforward)
+        return
+    with pytest.raises(MpcParameterError, match=message):
+        mpc_cueing(geometry, params, DT, feedforward=feedforward)
+
+
+def test_rotation_feedforward_must_be_a_boolean():
+    with pytest.raises(MpcParameterError, match="rotation_feedforward must be true or false"):
+        MpcParameters(name="x", source="y", rotation_feedforward=1)

@@ -18,10 +18,11 @@ from washout.washout_parameters import (
     save_washout_parameters,
 )
 
-#: Every washout set shipped in washout/data (the envelopes and the perception model are
-#: other kinds of file).
+#: Every washout set shipped in washout/data (the envelopes, the perception model and the MPC
+#: sets are other kinds of file).
+_OTHER_KINDS = ("perception.json", "mpc.json", "mpc_hybrid.json")
 SHIPPED_SETS = sorted(p for p in DATA_DIR.glob("*.json")
-                      if "envelope" not in p.name and p.name not in ("perception.json", "mpc.json"))
+                      if "envelope" not in p.name and p.name not in _OTHER_KINDS)
 
 
 def test_cw2_is_the_simona_set():

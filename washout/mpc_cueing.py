@@ -25,6 +25,26 @@ Prediction model (linear, time invariant)
   driven by the simulator's signals and, in a separate copy, by the
   aircraft's, whose input is held over the horizon (no preview).
 
+Rotation feed-forward (``MpcParameters.rotation_feedforward``, a hybrid)
+----------------------------------------------------------------------
+The rotational cue is then the classical washout's rotational channel (Reid &
+Nahon 1985, UTIAS report 307): each body rate through the gain kω, the
+high-pass s²/(s² + 2ζωs + ω²), the command smoothing and an integrator
+(:func:`rotation_feedforward_system`, linear: body rate ≈ Euler rate), and
+the QP chooses translation and tilt on top of it. Everything is linear, so
+the feed-forward enters by superposition: its perceived force and rate,
+predicted over the horizon with the aircraft's rate held, are taken off the
+aircraft's perception in the reference (the perceived-rate error then counts
+only the extra tilt rates, and surge and sway can cancel the feed-forward's
+false g·θ), and its pose and rate are added to the nominal pose and the free
+response of the leg constraints (the legs are limited on the whole pose).
+The washout weights, the tilt-rate limit and the acceleration bounds apply to
+the QP's own part. The feed-forward itself is not limited: a rotation that
+alone takes a leg out of its range faster than the QP's part can counter
+makes the QP infeasible (a fallback, counted). Without the feed-forward, a
+perception-error optimum gives up the rotation's shape, because reproducing
+pitch creates a false surge force g·θ.
+
 The blocks are joined with python-control and discretised with a zero-order
 hold at the solve period (prediction) and at the output sample time
 (the plant, integrated exactly between solves). The QP is condensed (inputs
@@ -56,7 +76,8 @@ and ProxQP on the same QPs (:data:`SOLVER_NOTE`).
 Fallback: when a solve fails (infeasible, iteration limit) or, with
 ``enforce_deadline``, takes longer than the solve period, the platform holds
 the rest of the last solved plan (feasible when it was solved) and then
-washes out to neutral with a critically damped second-order return. Each
+washes out to neutral with a critically damped second-order return (the
+rotation feed-forward goes on). Each
 fallback is counted (:attr:`MpcCueing.statistics`).
 """
 
@@ -71,10 +92,15 @@ import daqp
 import numpy as np
 
 from pilot.validation import InputError, require_array, require_positive
-from washout.classical_washout import WashoutInputError
+from washout.classical_washout import (
+    WashoutInputError,
+    command_smoothing_transfer_function,
+    rotational_transfer_functions,
+)
 from washout.mpc_parameters import MpcParameterError, MpcParameters
 from washout.perception import PerceptionModel
 from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory
+from washout.washout_parameters import WashoutParameters
 
 __all__ = [
     "SOLVER_NOTE",
@@ -83,6 +109,7 @@ __all__ = [
     "MpcCueing",
     "MpcStatistics",
     "perception_system",
+    "rotation_feedforward_system",
 ]
 
 #: Poses (N, 6) → (leg lengths (N, 6) [m], Jacobian ∂L/∂q (N, 6, 6)).
@@ -105,6 +132,9 @@ _REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
 #: Outputs of the prediction model: perceived force (3) and rate (3), pose (6), its rate (6)
 #: and acceleration (6).
 _N_OUT = 24
+#: Outputs of the rotation feed-forward: perceived force (3) and rate (3), Euler angles (3),
+#: their rates (3) and accelerations (3).
+_N_FEEDFORWARD = 15
 
 
 @dataclass(frozen=True)
@@ -175,26 +205,108 @@ def _skew(r: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
+def _cue_signals(head_offset_m: np.ndarray) -> np.ndarray:
+    """(6, 18): pose, its rate and acceleration → specific-force deviation and angular rate."""
+    cue = np.zeros((6, 18))
+    cue[0, 4], cue[1, 3] = GRAVITY_M_S2, -GRAVITY_M_S2  # g·sin of the tilt, linearised
+    cue[:3, 12:] = np.hstack([np.eye(3), -_skew(head_offset_m)])  # a + α × r
+    cue[3:, 9:12] = np.eye(3)
+    return cue
+
+
+def _perceived(system: control.StateSpace, perception, passed: int) -> control.StateSpace:
+    """``system``'s first 6 outputs (cue signals) through the perception; the others passed."""
+    passthrough = control.ss(np.zeros((0, 0)), np.zeros((0, passed)), np.zeros((passed, 0)),
+                             np.eye(passed))
+    return control.series(system, control.append(perception_system(perception), passthrough))
+
+
 def _simulator_system(perception, head_offset_m: np.ndarray) -> control.StateSpace:
     """Platform triple integrators (input: jerk) → perceived force and rate, pose, its rate and
     acceleration (24 outputs)."""
     zero, eye = np.zeros((6, 6)), np.eye(6)
-    force = np.zeros((3, 18))
-    force[0, 4], force[1, 3] = GRAVITY_M_S2, -GRAVITY_M_S2  # g·sin of the tilt, linearised
-    force[:, 12:] = np.hstack([np.eye(3), -_skew(head_offset_m)])  # a + α × r
-    rate = np.hstack([np.zeros((3, 9)), np.eye(3), np.zeros((3, 6))])
-    c = np.vstack([force, rate, np.eye(18)])
+    c = np.vstack([_cue_signals(head_offset_m), np.eye(18)])
     a = np.block([[zero, eye, zero], [zero, zero, eye], [zero, zero, zero]])
     platform = control.ss(a, np.vstack([zero, zero, eye]), c, np.zeros((24, 6)))
-    passthrough = control.ss(np.zeros((0, 0)), np.zeros((0, 18)), np.zeros((18, 0)),
-                             np.eye(18))
-    return control.series(platform, control.append(perception_system(perception),
-                                                   passthrough))
+    return _perceived(platform, perception, 18)
+
+
+def rotation_feedforward_system(washout: WashoutParameters, perception: PerceptionModel,
+                                head_offset_m) -> control.StateSpace:
+    """The classical washout's rotational channel as a linear feed-forward, 3 inputs → 15 outputs.
+
+    Per axis, kω·s²/(s² + 2ζωs + ω²) (Reid & Nahon 1985) times the command
+    smoothing ω_c²/(s² + 2ζ_c ω_c s + ω_c²), integrated: the Euler angle per unit
+    body rate (:func:`washout.classical_washout.rotational_transfer_functions`;
+    linear, the body rate taken for the Euler rate). Its rate and acceleration
+    are the first two derivatives of the same realisation (relative degree 3:
+    exact, no feedthrough).
+
+    Parameters
+    ----------
+    washout : WashoutParameters
+        The classical set; it must have a command smoothing (without one, the
+        angular acceleration of a high-passed rate is not proper).
+    perception : PerceptionModel
+    head_offset_m : (3,) array
+        Pilot's head from the platform reference point [m] (the α × r force).
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs: aircraft body rate (3) [rad/s]; outputs: the perceived specific
+        force (3) and angular rate (3) of the feed-forward's own motion, its
+        Euler angles (3) [rad], rates (3) [rad/s] and accelerations (3) [rad/s²].
+
+    Raises
+    ------
+    MpcParameterError
+        ``washout`` has no command smoothing.
+
+    Examples
+    --------
+    >>> from washout.washout_parameters import CommandSmoothing, load_washout_parameters
+    >>> import dataclasses
+    >>> cw = dataclasses.replace(load_washout_parameters(),
+    ...                          command_smoothing=CommandSmoothing(60.0, 60.0, 60.0))
+    >>> rotation_feedforward_system(cw, PerceptionModel(), (0.0, 0.0, -1.0)).noutputs
+    15
+    """
+    smoothing = washout.command_smoothing
+    if smoothing is None:
+        raise MpcParameterError(
+            f"rotation_feedforward needs a classical set with command_smoothing "
+            f"('{washout.name}' has none)")
+    lowpass = command_smoothing_transfer_function(smoothing, smoothing.rotation_omega_rad_s)
+    axes = []
+    for channel in washout.rotational:
+        angle = control.ss(control.minreal(
+            channel.gain * rotational_transfer_functions(channel)[0] * lowpass, verbose=False))
+        a, b, c = np.asarray(angle.A), np.asarray(angle.B), np.asarray(angle.C)
+        axes.append(control.ss(a, b, np.vstack([c, c @ a, c @ a @ a]), np.zeros((3, 1))))
+    joined = control.append(*axes)  # outputs (angle, rate, acceleration) per axis
+    motion = np.asarray(joined.C)[np.arange(9).reshape(3, 3).T.ravel()]  # → angles, rates, acc
+    pose = np.zeros((18, 9))
+    pose[[3, 4, 5, 9, 10, 11, 15, 16, 17], np.arange(9)] = 1.0
+    head = require_array("head_offset_m", head_offset_m, (3,), error=WashoutInputError)
+    c = np.vstack([_cue_signals(head) @ pose @ motion, motion])
+    return _perceived(control.ss(joined.A, joined.B, c, np.zeros((_N_FEEDFORWARD, 3))),
+                      perception, 9)
 
 
 def _discrete(system: control.StateSpace, dt_s: float):
     d = control.sample_system(system, dt_s, method="zoh")
     return (np.asarray(d.A), np.asarray(d.B), np.asarray(d.C), np.asarray(d.D))
+
+
+def _held_input_prediction(a, b, c, d, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked outputs y_1…y_n = Ψ·x0 + Λ·w of a system whose input w is held over the horizon."""
+    powers, accumulated = [np.eye(a.shape[0])], [np.zeros_like(b)]
+    for _ in range(n):
+        accumulated.append(a @ accumulated[-1] + b)
+        powers.append(a @ powers[-1])
+    return (np.vstack([c @ powers[k] for k in range(1, n + 1)]),
+            np.vstack([c @ accumulated[k] + d for k in range(1, n + 1)]))
 
 
 def _condensed(a, b, c, n: int):
@@ -237,6 +349,9 @@ class MpcCueing:
         Treat a solve that takes longer than the solve period as failed (a
         real-time loop); False (default) keeps batch runs reproducible and only
         counts late solves.
+    feedforward : WashoutParameters, optional
+        The classical set whose rotational channel is fed forward; required
+        when, and only when, ``params.rotation_feedforward`` (module docstring).
 
     Notes
     -----
@@ -257,7 +372,8 @@ class MpcCueing:
     def __init__(self, params: MpcParameters, dt_s: float, legs: LegModel,
                  leg_limits: LegLimits, head_offset_m=(0.0, 0.0, 0.0),
                  perception: PerceptionModel | None = None,
-                 enforce_deadline: bool = False) -> None:
+                 enforce_deadline: bool = False,
+                 feedforward: WashoutParameters | None = None) -> None:
         self.params = params
         self.dt_s = require_positive("dt_s", dt_s, error=WashoutInputError)
         ratio = params.solve_period_s / self.dt_s
@@ -278,15 +394,20 @@ class MpcCueing:
         self._ox, self._ou = _condensed(a, b, c, n)
         self._plant = _discrete(system, self.dt_s)
         perception = perception_system(self.perception)
-        pa, pb, pc, pd = _discrete(perception, params.solve_period_s)
         self._perception = _discrete(perception, self.dt_s)
         # Aircraft perception over the horizon with its input held: y_k = Ψ x + Λ w.
-        powers, accumulated = [np.eye(pa.shape[0])], [np.zeros_like(pb)]
-        for _ in range(n):
-            accumulated.append(pa @ accumulated[-1] + pb)
-            powers.append(pa @ powers[-1])
-        self._psi = np.vstack([pc @ powers[k] for k in range(1, n + 1)])
-        self._lam = np.vstack([pc @ accumulated[k] + pd for k in range(1, n + 1)])
+        self._psi, self._lam = _held_input_prediction(
+            *_discrete(perception, params.solve_period_s), n)
+        self._feedforward = None
+        if params.rotation_feedforward != (feedforward is not None):
+            raise MpcParameterError(
+                "rotation_feedforward = true needs the classical set whose rotational channels "
+                "are fed forward" if feedforward is None else
+                "a feed-forward classical set was given but rotation_feedforward is false")
+        if feedforward is not None:
+            system = rotation_feedforward_system(feedforward, self.perception, head)
+            self._feedforward = (_discrete(system, self.dt_s), *_held_input_prediction(
+                *_discrete(system, params.solve_period_s), n))
         self._build_cost()
         self._tilt_rows = self._rows(12, (3, 4))
         self.reset()
@@ -316,6 +437,7 @@ class MpcCueing:
         """Platform at neutral and at rest; perception states empty; statistics cleared."""
         self._x = np.zeros(self._plant[0].shape[0])
         self._xa: np.ndarray | None = None
+        self._xf: np.ndarray | None = None  # rotation feed-forward
         self._u = np.zeros(6)
         self._plan = np.zeros((self.params.horizon_steps, 6))
         self._plan_step = 0
@@ -325,8 +447,12 @@ class MpcCueing:
         self.statistics = MpcStatistics()
 
     # ----------------------------------------------------------------- solve
-    def _qp(self, reference: np.ndarray):
-        """H, f, A, lower, upper of the condensed QP at the current state."""
+    def _qp(self, reference: np.ndarray, feedforward=None):
+        """f, A, lower, upper of the condensed QP at the current state.
+
+        ``feedforward``: the rotation feed-forward's Euler angles and rates over the
+        horizon, (n, 3) each, added to the pose the legs are limited on.
+        """
         p, n = self.params, self.params.horizon_steps
         free = self._ox @ self._x
         target = np.zeros(n * _N_OUT)
@@ -337,6 +463,9 @@ class MpcCueing:
         ou_pose, ou_rate = self._ou[pose_rows], self._ou[rate_rows]
         pose0 = free[pose_rows].reshape(n, 6)
         rate0 = free[rate_rows].reshape(n, 6)
+        if feedforward is not None:
+            pose0[:, 3:] += feedforward[0]
+            rate0[:, 3:] += feedforward[1]
         nominal = pose0 + (ou_pose @ shifted).reshape(n, 6)
         lengths, jac = self._legs(nominal)
         jac = np.asarray(jac, dtype=float)
@@ -359,9 +488,16 @@ class MpcCueing:
         return gradient, a_matrix, lower, upper
 
     def _solve(self, aircraft: np.ndarray) -> None:
-        reference = self._psi @ self._xa + self._lam @ aircraft
         start = time.perf_counter()
-        gradient, a_matrix, lower, upper = self._qp(reference)
+        reference = self._psi @ self._xa + self._lam @ aircraft
+        feedforward = None
+        if self._feedforward is not None:
+            _, psi, lam = self._feedforward
+            n = self.params.horizon_steps
+            y = (psi @ self._xf + lam @ aircraft[3:]).reshape(n, _N_FEEDFORWARD)
+            reference = reference - y[:, :6].ravel()  # the aircraft's cue less the feed-forward's
+            feedforward = (y[:, 6:9], y[:, 9:12])
+        gradient, a_matrix, lower, upper = self._qp(reference, feedforward)
         upper_all = np.concatenate([self._bounds, upper])
         lower_all = np.concatenate([-self._bounds, lower])
         sense = np.zeros(upper_all.size, dtype=np.intc)
@@ -404,6 +540,9 @@ class MpcCueing:
         pa, pb, _, _ = self._perception
         if self._xa is None:  # steady state at the first sample
             self._xa = np.linalg.solve(np.eye(pa.shape[0]) - pa, pb @ aircraft)
+        if self._feedforward is not None and self._xf is None:
+            fa, fb, _, _ = self._feedforward[0]
+            self._xf = np.linalg.solve(np.eye(fa.shape[0]) - fa, fb @ w)
         if self._count % self._every == 0:
             self._solve(aircraft)
             self._u = (self._fallback_input() if self._washing_out
@@ -413,6 +552,10 @@ class MpcCueing:
         a, b, c, _ = self._plant
         out[0], out[1], out[2] = c[6:12] @ self._x, c[12:18] @ self._x, c[18:24] @ self._x
         self._x = a @ self._x + b @ self._u
+        if self._feedforward is not None:
+            fa, fb, fc, _ = self._feedforward[0]
+            out[:, 3:] += (fc[6:] @ self._xf).reshape(3, 3)
+            self._xf = fa @ self._xf + fb @ w
         self._xa = pa @ self._xa + pb @ aircraft
         self._count += 1
 

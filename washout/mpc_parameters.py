@@ -20,6 +20,16 @@ The shipped set (``washout/data/mpc.json``) is our choice, documented in its
   rate) that keeps the cue's spectrum within what the servos follow (with
   0.01 the bench's measured specific force correlated 0.958 with the cue on
   the turbulent flight, with 0.1 0.987).
+- **Rotation feed-forward** (``rotation_feedforward``, the shipped
+  ``mpc_hybrid.json``): the rotational cue is the classical washout's
+  rotational channel, fed forward, and the QP chooses translation and tilt on
+  top of it (:mod:`washout.mpc_cueing`). Without it, a perception-error optimum
+  gives up the rotation's shape: pitching the platform creates a false surge
+  force g·θ that the aircraft's f_x does not contain, so the optimum lags the
+  pitch (on the Wright Flyer design base, the OMCT pitch phase at 2.5 rad/s was
+  −41° against +11° for the classical washout). The hybrid's rate weight (18)
+  was set on the Wright Flyer flights so that every axis's perceived-cue
+  correlation is at least the classical washout's.
 - **Limits**: the tilt rate (roll and pitch rate of the platform), the
   translational and angular acceleration bounds of the inputs. The leg
   lengths and speeds come from the base (:class:`washout.mpc_cueing.LegLimits`).
@@ -35,6 +45,7 @@ from pilot.parameter_files import load_parameters, save_parameters
 from pilot.validation import InputError, require_non_negative, require_positive, require_range
 
 __all__ = [
+    "MPC_HYBRID_PATH",
     "MPC_PATH",
     "MpcParameterError",
     "MpcParameters",
@@ -44,6 +55,8 @@ __all__ = [
 
 #: The shipped MPC set.
 MPC_PATH = Path(__file__).parent / "data" / "mpc.json"
+#: The shipped hybrid set: the classical rotational channel fed forward, the MPC on top.
+MPC_HYBRID_PATH = Path(__file__).parent / "data" / "mpc_hybrid.json"
 #: Allowed horizon length [s]: long enough to stop the platform, short enough to solve.
 HORIZON_RANGE_S = (0.2, 5.0)
 
@@ -89,6 +102,11 @@ class MpcParameters:
         Bound on each translational input acceleration [m/s²], > 0.
     max_angular_acceleration_rad_s2 : float
         Bound on each Euler-angle acceleration [rad/s²], > 0.
+    rotation_feedforward : bool
+        Feed the classical washout's rotational channel forward and optimise
+        translation and tilt on top of it (the cueing then needs that classical
+        set); the weights, the tilt-rate limit and the acceleration bounds then
+        apply to the optimised part, the leg limits to the whole pose.
     """
 
     name: str
@@ -106,6 +124,7 @@ class MpcParameters:
     tilt_rate_limit_rad_s: float = 0.35
     max_acceleration_m_s2: float = 6.0
     max_angular_acceleration_rad_s2: float = 5.0
+    rotation_feedforward: bool = False
 
     def __post_init__(self) -> None:
         error = MpcParameterError
@@ -128,6 +147,9 @@ class MpcParameters:
         require_positive("max_acceleration_m_s2", self.max_acceleration_m_s2, error)
         require_positive("max_angular_acceleration_rad_s2",
                          self.max_angular_acceleration_rad_s2, error)
+        if not isinstance(self.rotation_feedforward, bool):
+            raise error(f"rotation_feedforward must be true or false "
+                        f"(got {self.rotation_feedforward!r})")
 
     @property
     def horizon_s(self) -> float:
