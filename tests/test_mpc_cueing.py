@@ -13,7 +13,8 @@ from models.leg_constraints import HexapodLegs, leg_limits, mpc_cueing
 from models.trajectory_feasibility import trajectory_feasibility
 from pilot.flight_file import FlightRecord, write_flight_file
 from washout.classical_washout import ClassicalWashout
-from washout.mpc_cueing import MpcCueing, perception_system, rotation_feedforward_system
+from washout.mpc_cueing import MpcCueing
+from washout.mpc_models import perception_system, rotation_feedforward_system
 from washout.mpc_parameters import (
     MPC_HYBRID_PATH,
     MPC_PATH,
@@ -292,6 +293,28 @@ def test_hybrid_keeps_the_whole_pose_inside_the_stroke_margin(classical, geometr
     trajectory = hybrid.run(f, w)
     assert trajectory_feasibility(geometry, [trajectory]).worst_margin >= 0.0
     assert hybrid.statistics.fallbacks == 0
+
+
+def test_hybrid_fallback_keeps_the_legs_inside_and_returns_to_neutral(classical, geometry):
+    # A 1 rad/s pitch doublet (1 s each way): the feed-forward alone would pitch the base
+    # beyond its legs, some QPs are infeasible. While the last plan is held, the feed-forward
+    # runs on the body rate that plan was solved with, so the total pose stays the solved one;
+    # then both parts wash out. (An unlimited feed-forward on the aircraft's rate drove the
+    # base to 1.55 rad.)
+    f, w = _pitch_doublet(1.0, n=1500)
+    hybrid = mpc_cueing(geometry, load_mpc_parameters(MPC_HYBRID_PATH), DT,
+                        feedforward=classical)
+    trajectory = hybrid.run(f, w)
+    stats = hybrid.statistics
+    assert stats.fallbacks > 0 and stats.fallbacks == stats.failed  # counted (measured 8)
+    low, high = _stroke_margins(geometry, trajectory)
+    assert low >= 0.0 and high >= 0.0  # every leg inside [L_min + 10 %, L_max - 10 %]
+    assert np.abs(trajectory.pose[:, 4]).max() < 0.3  # rad (measured 0.22)
+    # Back to neutral 7.5 s after the input ends: within 1 cm and 0.6° (measured 0.9 cm,
+    # 0.41°: the otoliths' after-effect, which the MPC follows).
+    settled = trajectory.pose[1000:]
+    assert_allclose(settled[:, :3], 0.0, atol=1e-2)
+    assert_allclose(settled[:, 3:], 0.0, atol=np.radians(0.6))
 
 
 def test_hybrid_shipped_set_feeds_rotation_forward():

@@ -21,7 +21,7 @@ Prediction model (linear, time invariant)
   tilt gives the g·sin components as in the classical washout's translational
   channel, linearised (sin θ ≈ θ: 0.5 % at 10°).
 - Perception: the otoliths on each specific-force component and the
-  semicircular canals on each angular rate (:func:`perception_system`),
+  semicircular canals on each angular rate (:func:`washout.mpc_models.perception_system`),
   driven by the simulator's signals and, in a separate copy, by the
   aircraft's, whose input is held over the horizon (no preview).
 
@@ -30,7 +30,7 @@ Rotation feed-forward (``MpcParameters.rotation_feedforward``, a hybrid)
 The rotational cue is then the classical washout's rotational channel (Reid &
 Nahon 1985, UTIAS report 307): each body rate through the gain kω, the
 high-pass s²/(s² + 2ζωs + ω²), the command smoothing and an integrator
-(:func:`rotation_feedforward_system`, linear: body rate ≈ Euler rate), and
+(:func:`washout.mpc_models.rotation_feedforward_system`, linear: body rate ≈ Euler rate), and
 the QP chooses translation and tilt on top of it. Everything is linear, so
 the feed-forward enters by superposition: its perceived force and rate,
 predicted over the horizon with the aircraft's rate held, are taken off the
@@ -41,7 +41,7 @@ response of the leg constraints (the legs are limited on the whole pose).
 The washout weights, the tilt-rate limit and the acceleration bounds apply to
 the QP's own part. The feed-forward itself is not limited: a rotation that
 alone takes a leg out of its range faster than the QP's part can counter
-makes the QP infeasible (a fallback, counted). Without the feed-forward, a
+makes the QP infeasible (a fallback, counted, below). Without the feed-forward, a
 perception-error optimum gives up the rotation's shape, because reproducing
 pitch creates a false surge force g·θ.
 
@@ -76,9 +76,15 @@ and ProxQP on the same QPs (:data:`SOLVER_NOTE`).
 Fallback: when a solve fails (infeasible, iteration limit) or, with
 ``enforce_deadline``, takes longer than the solve period, the platform holds
 the rest of the last solved plan (feasible when it was solved) and then
-washes out to neutral with a critically damped second-order return (the
-rotation feed-forward goes on). Each
-fallback is counted (:attr:`MpcCueing.statistics`).
+washes out to neutral with a critically damped third-order return (jerk
+feedback, triple pole at :data:`FALLBACK_OMEGA_RAD_S`). With the rotation
+feed-forward, the plan holds only with the motion it was solved for: while
+the plan is held, the feed-forward is driven by the body rate that plan
+predicted it with (held), so the total pose follows the solved prediction;
+once washing out, its input is zero (its high-pass returns it to neutral)
+and the return acts on the total pose (the QP's part plus the
+feed-forward's). The feed-forward follows the aircraft again from the next
+successful solve. Each fallback is counted (:attr:`MpcCueing.statistics`).
 """
 
 from __future__ import annotations
@@ -92,10 +98,13 @@ import daqp
 import numpy as np
 
 from pilot.validation import InputError, require_array, require_positive
-from washout.classical_washout import (
-    WashoutInputError,
-    command_smoothing_transfer_function,
-    rotational_transfer_functions,
+from washout.classical_washout import WashoutInputError
+from washout.mpc_models import (
+    FEEDFORWARD_OUTPUTS,
+    SIMULATOR_OUTPUTS,
+    perception_system,
+    rotation_feedforward_system,
+    simulator_system,
 )
 from washout.mpc_parameters import MpcParameterError, MpcParameters
 from washout.perception import PerceptionModel
@@ -108,8 +117,6 @@ __all__ = [
     "LegModel",
     "MpcCueing",
     "MpcStatistics",
-    "perception_system",
-    "rotation_feedforward_system",
 ]
 
 #: Poses (N, 6) → (leg lengths (N, 6) [m], Jacobian ∂L/∂q (N, 6, 6)).
@@ -129,12 +136,7 @@ LEG_BACKOFF_M = 5.0e-4
 #: Natural frequency [rad/s] of the fallback's return to neutral (critically damped).
 FALLBACK_OMEGA_RAD_S = 0.5
 _REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
-#: Outputs of the prediction model: perceived force (3) and rate (3), pose (6), its rate (6)
-#: and acceleration (6).
-_N_OUT = 24
-#: Outputs of the rotation feed-forward: perceived force (3) and rate (3), Euler angles (3),
-#: their rates (3) and accelerations (3).
-_N_FEEDFORWARD = 15
+_N_OUT = SIMULATOR_OUTPUTS
 
 
 @dataclass(frozen=True)
@@ -186,112 +188,6 @@ class MpcStatistics:
                  {"median": None, "p99": None, "max": None})
         return {"solves": int(ms.size), "solve_ms": stats, "fallbacks": self.fallbacks,
                 "failed": self.failed, "late": self.late}
-
-
-def perception_system(perception: PerceptionModel) -> control.StateSpace:
-    """Vestibular perception as one state space, 6 inputs → 6 outputs.
-
-    Inputs: specific-force deviation from rest (3) [m/s²] and angular rate (3)
-    [rad/s]; outputs: perceived specific force and perceived angular rate.
-    ``perception`` gives the otolith transfer function (Young & Meiry 1968) and
-    the canals' s·H_SCC (Hosman & Stassen 1999), both per axis
-    (:class:`washout.perception.PerceptionModel`).
-    """
-    return control.append(*(control.ss(h) for h in [perception.otolith] * 3
-                            + [perception.canals] * 3))
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-
-
-def _cue_signals(head_offset_m: np.ndarray) -> np.ndarray:
-    """(6, 18): pose, its rate and acceleration → specific-force deviation and angular rate."""
-    cue = np.zeros((6, 18))
-    cue[0, 4], cue[1, 3] = GRAVITY_M_S2, -GRAVITY_M_S2  # g·sin of the tilt, linearised
-    cue[:3, 12:] = np.hstack([np.eye(3), -_skew(head_offset_m)])  # a + α × r
-    cue[3:, 9:12] = np.eye(3)
-    return cue
-
-
-def _perceived(system: control.StateSpace, perception, passed: int) -> control.StateSpace:
-    """``system``'s first 6 outputs (cue signals) through the perception; the others passed."""
-    passthrough = control.ss(np.zeros((0, 0)), np.zeros((0, passed)), np.zeros((passed, 0)),
-                             np.eye(passed))
-    return control.series(system, control.append(perception_system(perception), passthrough))
-
-
-def _simulator_system(perception, head_offset_m: np.ndarray) -> control.StateSpace:
-    """Platform triple integrators (input: jerk) → perceived force and rate, pose, its rate and
-    acceleration (24 outputs)."""
-    zero, eye = np.zeros((6, 6)), np.eye(6)
-    c = np.vstack([_cue_signals(head_offset_m), np.eye(18)])
-    a = np.block([[zero, eye, zero], [zero, zero, eye], [zero, zero, zero]])
-    platform = control.ss(a, np.vstack([zero, zero, eye]), c, np.zeros((24, 6)))
-    return _perceived(platform, perception, 18)
-
-
-def rotation_feedforward_system(washout: WashoutParameters, perception: PerceptionModel,
-                                head_offset_m) -> control.StateSpace:
-    """The classical washout's rotational channel as a linear feed-forward, 3 inputs → 15 outputs.
-
-    Per axis, kω·s²/(s² + 2ζωs + ω²) (Reid & Nahon 1985) times the command
-    smoothing ω_c²/(s² + 2ζ_c ω_c s + ω_c²), integrated: the Euler angle per unit
-    body rate (:func:`washout.classical_washout.rotational_transfer_functions`;
-    linear, the body rate taken for the Euler rate). Its rate and acceleration
-    are the first two derivatives of the same realisation (relative degree 3:
-    exact, no feedthrough).
-
-    Parameters
-    ----------
-    washout : WashoutParameters
-        The classical set; it must have a command smoothing (without one, the
-        angular acceleration of a high-passed rate is not proper).
-    perception : PerceptionModel
-    head_offset_m : (3,) array
-        Pilot's head from the platform reference point [m] (the α × r force).
-
-    Returns
-    -------
-    control.StateSpace
-        Inputs: aircraft body rate (3) [rad/s]; outputs: the perceived specific
-        force (3) and angular rate (3) of the feed-forward's own motion, its
-        Euler angles (3) [rad], rates (3) [rad/s] and accelerations (3) [rad/s²].
-
-    Raises
-    ------
-    MpcParameterError
-        ``washout`` has no command smoothing.
-
-    Examples
-    --------
-    >>> from washout.washout_parameters import CommandSmoothing, load_washout_parameters
-    >>> import dataclasses
-    >>> cw = dataclasses.replace(load_washout_parameters(),
-    ...                          command_smoothing=CommandSmoothing(60.0, 60.0, 60.0))
-    >>> rotation_feedforward_system(cw, PerceptionModel(), (0.0, 0.0, -1.0)).noutputs
-    15
-    """
-    smoothing = washout.command_smoothing
-    if smoothing is None:
-        raise MpcParameterError(
-            f"rotation_feedforward needs a classical set with command_smoothing "
-            f"('{washout.name}' has none)")
-    lowpass = command_smoothing_transfer_function(smoothing, smoothing.rotation_omega_rad_s)
-    axes = []
-    for channel in washout.rotational:
-        angle = control.ss(control.minreal(
-            channel.gain * rotational_transfer_functions(channel)[0] * lowpass, verbose=False))
-        a, b, c = np.asarray(angle.A), np.asarray(angle.B), np.asarray(angle.C)
-        axes.append(control.ss(a, b, np.vstack([c, c @ a, c @ a @ a]), np.zeros((3, 1))))
-    joined = control.append(*axes)  # outputs (angle, rate, acceleration) per axis
-    motion = np.asarray(joined.C)[np.arange(9).reshape(3, 3).T.ravel()]  # → angles, rates, acc
-    pose = np.zeros((18, 9))
-    pose[[3, 4, 5, 9, 10, 11, 15, 16, 17], np.arange(9)] = 1.0
-    head = require_array("head_offset_m", head_offset_m, (3,), error=WashoutInputError)
-    c = np.vstack([_cue_signals(head) @ pose @ motion, motion])
-    return _perceived(control.ss(joined.A, joined.B, c, np.zeros((_N_FEEDFORWARD, 3))),
-                      perception, 9)
 
 
 def _discrete(system: control.StateSpace, dt_s: float):
@@ -388,7 +284,7 @@ class MpcCueing:
         self.enforce_deadline = bool(enforce_deadline)
         head = require_array("head_offset_m", head_offset_m, (3,), error=WashoutInputError)
         self.perception = PerceptionModel() if perception is None else perception
-        system = _simulator_system(self.perception, head)
+        system = simulator_system(self.perception, head)
         n = params.horizon_steps
         a, b, c, _ = _discrete(system, params.solve_period_s)
         self._ox, self._ou = _condensed(a, b, c, n)
@@ -442,6 +338,8 @@ class MpcCueing:
         self._plan = np.zeros((self.params.horizon_steps, 6))
         self._plan_step = 0
         self._washing_out = False
+        self._falling_back = False
+        self._feedforward_hold = np.zeros(3)  # body rate of the last solved plan's prediction
         self._active: np.ndarray | None = None
         self._count = 0
         self.statistics = MpcStatistics()
@@ -494,7 +392,7 @@ class MpcCueing:
         if self._feedforward is not None:
             _, psi, lam = self._feedforward
             n = self.params.horizon_steps
-            y = (psi @ self._xf + lam @ aircraft[3:]).reshape(n, _N_FEEDFORWARD)
+            y = (psi @ self._xf + lam @ aircraft[3:]).reshape(n, FEEDFORWARD_OUTPUTS)
             reference = reference - y[:, :6].ravel()  # the aircraft's cue less the feed-forward's
             feedforward = (y[:, 6:9], y[:, 9:12])
         gradient, a_matrix, lower, upper = self._qp(reference, feedforward)
@@ -513,21 +411,37 @@ class MpcCueing:
         if flag == 1 and not (late and self.enforce_deadline):
             self._plan = np.asarray(x).reshape(-1, 6)
             self._plan_step = 0
-            self._washing_out = False
+            self._washing_out = self._falling_back = False
+            self._feedforward_hold = aircraft[3:].copy()
             lam = np.asarray(info["lam"])
             self._active = np.flatnonzero(lam != 0.0)
             return
         stats.fallbacks += 1
         stats.failed += int(flag != 1)
+        self._falling_back = True
         self._active = None
         self._plan_step += 1
         if self._plan_step >= self.params.horizon_steps:
             self._washing_out = True
 
+    def _feedforward_input(self, w: np.ndarray) -> np.ndarray:
+        """The feed-forward's body-rate input: ``w``; during a fallback, the body rate the held
+        plan was predicted with, and zero once washing out (its high-pass then returns it to
+        neutral)."""
+        if not self._falling_back:
+            return w
+        return np.zeros(3) if self._washing_out else self._feedforward_hold
+
     def _fallback_input(self) -> np.ndarray:
-        """Critically damped third-order return to neutral (jerk), within the jerk bounds."""
+        """Critically damped third-order return of the total pose (with the rotation
+        feed-forward) to neutral (jerk), within the jerk bounds."""
         c = self._plant[2]
         pose, rate, accel = c[6:12] @ self._x, c[12:18] @ self._x, c[18:24] @ self._x
+        if self._feedforward is not None:
+            angle, angle_rate, angle_accel = (self._feedforward[0][2][6:] @ self._xf).reshape(3, 3)
+            pose[3:] += angle
+            rate[3:] += angle_rate
+            accel[3:] += angle_accel
         w = FALLBACK_OMEGA_RAD_S
         u = -(w**3 * pose + 3.0 * w**2 * rate + 3.0 * w * accel)
         bounds = self._bounds[:6]
@@ -555,7 +469,7 @@ class MpcCueing:
         if self._feedforward is not None:
             fa, fb, fc, _ = self._feedforward[0]
             out[:, 3:] += (fc[6:] @ self._xf).reshape(3, 3)
-            self._xf = fa @ self._xf + fb @ w
+            self._xf = fa @ self._xf + fb @ self._feedforward_input(w)
         self._xa = pa @ self._xa + pb @ aircraft
         self._count += 1
 
