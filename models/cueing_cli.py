@@ -3,8 +3,11 @@
 The washout layer does not know the geometry, so these commands live here and
 extend the ``cuebench washout`` group that :mod:`washout.cli` registers:
 
-- ``washout run --algorithm {classical,mpc} [--geometry G] [--mpc-params P]``: the
-  run command gains an algorithm; ``mpc`` needs ``--geometry`` (a geometry file).
+- ``washout run --algorithm {classical,mpc} [--geometry G] [--mpc-params P] [--params P]``:
+  the run command gains an algorithm; ``mpc`` needs ``--geometry`` (a geometry file). An
+  MPC set with ``rotation_feedforward`` (e.g. ``washout/data/mpc_hybrid.json``) also needs
+  ``--params``: the classical set whose rotational channel is fed forward (it must have a
+  command smoothing); a plain MPC set takes no ``--params``.
 - ``washout compare --geometry G --flights DIR [--params P] [--mpc-params P] [--no-omct]
   [--json]``: classical washout and MPC side by side on one base and the flights in DIR
   (:func:`models.cueing_comparison.compare_cueing`); the classical set is ``--params`` (the
@@ -66,13 +69,19 @@ def _run(args: argparse.Namespace) -> int:
     from models.leg_constraints import mpc_cueing
     from pilot.flight_file import read_flight_file
     from pilot.validation import InputError
+    from washout.washout_parameters import load_washout_parameters
 
-    if args.params is not None:
-        raise InputError("--params is a classical set; use --mpc-params with --algorithm mpc")
-    geometry = _geometry(args.geometry)
     params = _mpc_params(args.mpc_params)
+    if params.rotation_feedforward and args.params is None:
+        raise InputError(f"MPC set '{params.name}' feeds a classical rotation forward: give "
+                         "its classical set with --params (a set with command_smoothing)")
+    if not params.rotation_feedforward and args.params is not None:
+        raise InputError("--params is a classical set; use --mpc-params with --algorithm mpc "
+                         "(only a set with rotation_feedforward = true takes --params)")
+    geometry = _geometry(args.geometry)
+    feedforward = None if args.params is None else load_washout_parameters(args.params)
     flight = read_flight_file(args.flight)
-    cueing = mpc_cueing(geometry, params, 1.0 / flight.sample_rate_hz)
+    cueing = mpc_cueing(geometry, params, 1.0 / flight.sample_rate_hz, feedforward=feedforward)
     trajectory = cueing.run(flight.specific_force_body, flight.angular_rate_body,
                             t0_s=float(flight.t_s[0]))
     trajectory.to_csv(args.output)
@@ -80,10 +89,12 @@ def _run(args: argparse.Namespace) -> int:
     peaks = dict(zip(("x", "y", "z", "phi", "theta", "psi"),
                      (float(v) for v in abs(trajectory.pose).max(axis=0)), strict=True))
     summary = {"flight": str(args.flight), "algorithm": "mpc", "params": params.name,
+               "feedforward": None if feedforward is None else feedforward.name,
                "geometry": str(args.geometry), "output": str(args.output),
                "samples": len(trajectory), "peak_abs_pose": peaks, **stats}
     ms = stats["solve_ms"]
-    text = (f"{len(trajectory)} samples, MPC '{params.name}' on {args.geometry} → "
+    fed = "" if feedforward is None else f" (rotation of '{feedforward.name}' fed forward)"
+    text = (f"{len(trajectory)} samples, MPC '{params.name}'{fed} on {args.geometry} → "
             f"{args.output}\npeak |pose|: " + ", ".join(
                 f"{k}={v:.3f} m" if k in "xyz" else f"{k}={math.degrees(v):.2f}°"
                 for k, v in peaks.items())

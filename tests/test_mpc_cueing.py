@@ -11,7 +11,7 @@ from models.geometry import OPTIMISED_PATH, load_geometry
 from models.kinematics import inverse_kinematics
 from models.leg_constraints import HexapodLegs, leg_limits, mpc_cueing
 from models.trajectory_feasibility import trajectory_feasibility
-from pilot.flight_file import FlightRecord, write_flight_file
+from pilot.flight_file import FlightRecord, read_flight_file, write_flight_file
 from washout.classical_washout import ClassicalWashout
 from washout.mpc_cueing import MpcCueing
 from washout.mpc_models import perception_system, rotation_feedforward_system
@@ -24,7 +24,11 @@ from washout.mpc_parameters import (
 )
 from washout.perception import PerceptionModel
 from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory, read_trajectory_csv
-from washout.washout_parameters import CommandSmoothing, load_washout_parameters
+from washout.washout_parameters import (
+    CommandSmoothing,
+    load_washout_parameters,
+    save_washout_parameters,
+)
 
 DT = 0.01
 REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
@@ -315,6 +319,33 @@ def test_hybrid_fallback_keeps_the_legs_inside_and_returns_to_neutral(classical,
     settled = trajectory.pose[1000:]
     assert_allclose(settled[:, :3], 0.0, atol=1e-2)
     assert_allclose(settled[:, 3:], 0.0, atol=np.radians(0.6))
+
+
+def test_cli_run_hybrid_feeds_the_classical_set_forward(capsys, classical, geometry, flight,
+                                                        tmp_path):
+    # The CLI's trajectory is the library's hybrid with --params fed forward, sample by sample.
+    save_washout_parameters(classical, tmp_path / "cw.json")
+    out = tmp_path / "t.csv"
+    status, stdout, _ = _cli(capsys, "washout", "run", "--algorithm", "mpc", "--geometry",
+                             str(OPTIMISED_PATH), "--mpc-params", str(MPC_HYBRID_PATH),
+                             "--params", str(tmp_path / "cw.json"), "--flight", str(flight),
+                             "-o", str(out), "--json")
+    assert status == 0
+    assert json.loads(stdout)["feedforward"] == classical.name
+    record = read_flight_file(flight)
+    expected = mpc_cueing(geometry, load_mpc_parameters(MPC_HYBRID_PATH), DT,
+                          feedforward=classical).run(record.specific_force_body,
+                                                     record.angular_rate_body)
+    assert_allclose(read_trajectory_csv(out).pose, expected.pose, atol=1e-9)
+
+
+def test_cli_run_hybrid_without_params_names_it(capsys, flight, tmp_path):
+    status, _, err = _cli(capsys, "washout", "run", "--algorithm", "mpc", "--geometry",
+                          str(OPTIMISED_PATH), "--mpc-params", str(MPC_HYBRID_PATH),
+                          "--flight", str(flight), "-o", str(tmp_path / "t.csv"))
+    assert status == 2
+    assert "give its classical set with --params" in err and err.count("\n") == 1
+    assert not (tmp_path / "t.csv").exists()
 
 
 def test_hybrid_shipped_set_feeds_rotation_forward():
