@@ -57,7 +57,8 @@ J = Σ_k |W(y_sim,k − y_ac,k)|² + w_p|x_k|² + w_a|β_k|² + w_v|ẋ_k|² + w
 rate weights. Constraints at each step k of the horizon:
 
 - leg lengths L(q_k) ∈ [L_min + m·s, L_max − m·s] (the base's stroke with the
-  margin m), through the leg Jacobian linearised along the previous plan,
+  margin m), through the leg Jacobian linearised along the previous plan (the
+  inputs it still has to apply; while washing out, the free response),
   L(q) ≈ L(q̄_k) + J(q̄_k)(q − q̄_k): an LTV constraint, tightened by
   :data:`LEG_BACKOFF_M` for the linearisation error;
 - leg speeds |J(q̄_k) q̇_k| ≤ v_rated;
@@ -356,7 +357,13 @@ class MpcCueing:
         target = np.zeros(n * _N_OUT)
         target.reshape(n, _N_OUT)[:, :6] = reference.reshape(n, 6)
         gradient = self._ou.T @ (self._q * (free - target))
-        shifted = np.vstack([self._plan[1:], self._plan[-1:]]).ravel()
+        # Linearised along the inputs still planned, the last held one step more, then zero
+        # jerk (washing out: the free response).
+        shifted = np.zeros((n, 6))
+        if not self._washing_out:
+            rest = self._plan[self._plan_step + 1:]
+            shifted[:len(rest)], shifted[len(rest)] = rest, self._plan[-1]
+        shifted = shifted.ravel()
         pose_rows, rate_rows = self._rows(6, range(6)), self._rows(12, range(6))
         ou_pose, ou_rate = self._ou[pose_rows], self._ou[rate_rows]
         pose0 = free[pose_rows].reshape(n, 6)
