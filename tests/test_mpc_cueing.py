@@ -323,6 +323,21 @@ def test_hybrid_fallback_keeps_the_legs_inside_and_returns_to_neutral(classical,
     assert_allclose(settled[:, 3:], 0.0, atol=np.radians(0.6))
 
 
+def test_hybrid_fallback_brakes_a_doublet_beyond_reach(classical, geometry):
+    # 2 rad/s: the QP stays infeasible for long stretches and the legs do leave the stroke
+    # margin (the feed-forward is not limited); the fallback's braking return keeps the pitch
+    # bounded and brings the base back (a slow triple pole alone let it reach 3.2 rad).
+    f, w = _pitch_doublet(2.0, n=1500)
+    hybrid = mpc_cueing(geometry, load_mpc_parameters(MPC_HYBRID_PATH), DT,
+                        feedforward=classical)
+    trajectory = hybrid.run(f, w)
+    assert hybrid.statistics.fallbacks > 20  # measured 76
+    assert np.abs(trajectory.pose[:, 4]).max() < 0.5  # rad (measured 0.42)
+    # 12.5 s after the input: within 2 cm and 5° (measured 0.5 cm, 2.4°).
+    assert_allclose(trajectory.pose[-1, :3], 0.0, atol=2e-2)
+    assert_allclose(trajectory.pose[-1, 3:], 0.0, atol=np.radians(5.0))
+
+
 def test_cli_run_hybrid_feeds_the_classical_set_forward(capsys, classical, geometry, flight,
                                                         tmp_path):
     # The CLI's trajectory is the library's hybrid with --params fed forward, sample by sample.

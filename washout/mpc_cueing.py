@@ -77,8 +77,11 @@ and ProxQP on the same QPs (:data:`SOLVER_NOTE`).
 Fallback: when a solve fails (infeasible, iteration limit) or, with
 ``enforce_deadline``, takes longer than the solve period, the platform holds
 the rest of the last solved plan (feasible when it was solved) and then
-washes out to neutral with a critically damped third-order return (jerk
-feedback, triple pole at :data:`FALLBACK_OMEGA_RAD_S`). With the rotation
+washes out to neutral with a non-oscillating third-order return (jerk
+feedback): a double pole at :data:`FALLBACK_BRAKE_RAD_S` first stops the
+rate and acceleration the plan left, then a pole at
+:data:`FALLBACK_OMEGA_RAD_S` returns the pose (with a slow triple pole
+alone, a plan's leftover rate carried the platform far on). With the rotation
 feed-forward, the plan holds only with the motion it was solved for: while
 the plan is held, the feed-forward is driven by the body rate that plan
 predicted it with (held), so the total pose follows the solved prediction;
@@ -134,8 +137,10 @@ SOLVER_NOTE = (
 #: The leg-length bounds are tightened by this much [m]: the IK is linearised along the
 #: previous plan and the pose moves between prediction steps, both second-order effects.
 LEG_BACKOFF_M = 5.0e-4
-#: Natural frequency [rad/s] of the fallback's return to neutral (critically damped).
+#: Pole [rad/s] of the fallback's return of the pose to neutral.
 FALLBACK_OMEGA_RAD_S = 0.5
+#: Double pole [rad/s] of the fallback's braking of the rate and acceleration.
+FALLBACK_BRAKE_RAD_S = 4.0
 _REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
 _N_OUT = SIMULATOR_OUTPUTS
 
@@ -440,8 +445,8 @@ class MpcCueing:
         return np.zeros(3) if self._washing_out else self._feedforward_hold
 
     def _fallback_input(self) -> np.ndarray:
-        """Critically damped third-order return of the total pose (with the rotation
-        feed-forward) to neutral (jerk), within the jerk bounds."""
+        """Third-order return of the total pose (with the rotation feed-forward) to neutral
+        (jerk), poles −b, −b, −w (brake, return), within the jerk bounds."""
         c = self._plant[2]
         pose, rate, accel = c[6:12] @ self._x, c[12:18] @ self._x, c[18:24] @ self._x
         if self._feedforward is not None:
@@ -449,8 +454,8 @@ class MpcCueing:
             pose[3:] += angle
             rate[3:] += angle_rate
             accel[3:] += angle_accel
-        w = FALLBACK_OMEGA_RAD_S
-        u = -(w**3 * pose + 3.0 * w**2 * rate + 3.0 * w * accel)
+        w, b = FALLBACK_OMEGA_RAD_S, FALLBACK_BRAKE_RAD_S  # (s + b)²(s + w)
+        u = -(w * b**2 * pose + (2.0 * w * b + b**2) * rate + (w + 2.0 * b) * accel)
         bounds = self._bounds[:6]
         return np.clip(u, -bounds, bounds)
 
