@@ -21,9 +21,29 @@ Prediction model (linear, time invariant)
   tilt gives the g·sin components as in the classical washout's translational
   channel, linearised (sin θ ≈ θ: 0.5 % at 10°).
 - Perception: the otoliths on each specific-force component and the
-  semicircular canals on each angular rate (:func:`perception_system`),
+  semicircular canals on each angular rate (:func:`washout.mpc_models.perception_system`),
   driven by the simulator's signals and, in a separate copy, by the
   aircraft's, whose input is held over the horizon (no preview).
+
+Rotation feed-forward (``MpcParameters.rotation_feedforward``, a hybrid)
+----------------------------------------------------------------------
+The rotational cue is then the classical washout's rotational channel (Reid &
+Nahon 1985, UTIAS report 307): each body rate through the gain kω, the
+high-pass s²/(s² + 2ζωs + ω²), the command smoothing and an integrator
+(:func:`washout.mpc_models.rotation_feedforward_system`, linear: body rate ≈ Euler rate), and
+the QP chooses translation and tilt on top of it. Everything is linear, so
+the feed-forward enters by superposition: its perceived force and rate,
+predicted over the horizon with the aircraft's rate held, are taken off the
+aircraft's perception in the reference (the perceived-rate error then counts
+only the extra tilt rates, and surge and sway can cancel the feed-forward's
+false g·θ), and its pose and rate are added to the nominal pose and the free
+response of the leg constraints (the legs are limited on the whole pose).
+The washout weights, the tilt-rate limit and the acceleration bounds apply to
+the QP's own part. The feed-forward itself is not limited: a rotation that
+alone takes a leg out of its range faster than the QP's part can counter
+makes the QP infeasible (a fallback, counted, below). Without the feed-forward, a
+perception-error optimum gives up the rotation's shape, because reproducing
+pitch creates a false surge force g·θ.
 
 The blocks are joined with python-control and discretised with a zero-order
 hold at the solve period (prediction) and at the output sample time
@@ -37,7 +57,8 @@ J = Σ_k |W(y_sim,k − y_ac,k)|² + w_p|x_k|² + w_a|β_k|² + w_v|ẋ_k|² + w
 rate weights. Constraints at each step k of the horizon:
 
 - leg lengths L(q_k) ∈ [L_min + m·s, L_max − m·s] (the base's stroke with the
-  margin m), through the leg Jacobian linearised along the previous plan,
+  margin m), through the leg Jacobian linearised along the previous plan (the
+  inputs it still has to apply; while washing out, the free response),
   L(q) ≈ L(q̄_k) + J(q̄_k)(q − q̄_k): an LTV constraint, tightened by
   :data:`LEG_BACKOFF_M` for the linearisation error;
 - leg speeds |J(q̄_k) q̇_k| ≤ v_rated;
@@ -56,8 +77,18 @@ and ProxQP on the same QPs (:data:`SOLVER_NOTE`).
 Fallback: when a solve fails (infeasible, iteration limit) or, with
 ``enforce_deadline``, takes longer than the solve period, the platform holds
 the rest of the last solved plan (feasible when it was solved) and then
-washes out to neutral with a critically damped second-order return. Each
-fallback is counted (:attr:`MpcCueing.statistics`).
+washes out to neutral with a non-oscillating third-order return (jerk
+feedback): a double pole at :data:`FALLBACK_BRAKE_RAD_S` first stops the
+rate and acceleration the plan left, then a pole at
+:data:`FALLBACK_OMEGA_RAD_S` returns the pose (with a slow triple pole
+alone, a plan's leftover rate carried the platform far on). With the rotation
+feed-forward, the plan holds only with the motion it was solved for: while
+the plan is held, the feed-forward is driven by the body rate that plan
+predicted it with (held), so the total pose follows the solved prediction;
+once washing out, its input is zero (its high-pass returns it to neutral)
+and the return acts on the total pose (the QP's part plus the
+feed-forward's). The feed-forward follows the aircraft again from the next
+successful solve. Each fallback is counted (:attr:`MpcCueing.statistics`).
 """
 
 from __future__ import annotations
@@ -72,9 +103,17 @@ import numpy as np
 
 from pilot.validation import InputError, require_array, require_positive
 from washout.classical_washout import WashoutInputError
+from washout.mpc_models import (
+    FEEDFORWARD_OUTPUTS,
+    SIMULATOR_OUTPUTS,
+    perception_system,
+    rotation_feedforward_system,
+    simulator_system,
+)
 from washout.mpc_parameters import MpcParameterError, MpcParameters
 from washout.perception import PerceptionModel
 from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory
+from washout.washout_parameters import WashoutParameters
 
 __all__ = [
     "SOLVER_NOTE",
@@ -82,7 +121,6 @@ __all__ = [
     "LegModel",
     "MpcCueing",
     "MpcStatistics",
-    "perception_system",
 ]
 
 #: Poses (N, 6) → (leg lengths (N, 6) [m], Jacobian ∂L/∂q (N, 6, 6)).
@@ -99,12 +137,12 @@ SOLVER_NOTE = (
 #: The leg-length bounds are tightened by this much [m]: the IK is linearised along the
 #: previous plan and the pose moves between prediction steps, both second-order effects.
 LEG_BACKOFF_M = 5.0e-4
-#: Natural frequency [rad/s] of the fallback's return to neutral (critically damped).
+#: Pole [rad/s] of the fallback's return of the pose to neutral.
 FALLBACK_OMEGA_RAD_S = 0.5
+#: Double pole [rad/s] of the fallback's braking of the rate and acceleration.
+FALLBACK_BRAKE_RAD_S = 4.0
 _REST = np.array([0.0, 0.0, -GRAVITY_M_S2])
-#: Outputs of the prediction model: perceived force (3) and rate (3), pose (6), its rate (6)
-#: and acceleration (6).
-_N_OUT = 24
+_N_OUT = SIMULATOR_OUTPUTS
 
 
 @dataclass(frozen=True)
@@ -158,43 +196,19 @@ class MpcStatistics:
                 "failed": self.failed, "late": self.late}
 
 
-def perception_system(perception: PerceptionModel) -> control.StateSpace:
-    """Vestibular perception as one state space, 6 inputs → 6 outputs.
-
-    Inputs: specific-force deviation from rest (3) [m/s²] and angular rate (3)
-    [rad/s]; outputs: perceived specific force and perceived angular rate.
-    ``perception`` gives the otolith transfer function (Young & Meiry 1968) and
-    the canals' s·H_SCC (Hosman & Stassen 1999), both per axis
-    (:class:`washout.perception.PerceptionModel`).
-    """
-    return control.append(*(control.ss(h) for h in [perception.otolith] * 3
-                            + [perception.canals] * 3))
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-
-
-def _simulator_system(perception, head_offset_m: np.ndarray) -> control.StateSpace:
-    """Platform triple integrators (input: jerk) → perceived force and rate, pose, its rate and
-    acceleration (24 outputs)."""
-    zero, eye = np.zeros((6, 6)), np.eye(6)
-    force = np.zeros((3, 18))
-    force[0, 4], force[1, 3] = GRAVITY_M_S2, -GRAVITY_M_S2  # g·sin of the tilt, linearised
-    force[:, 12:] = np.hstack([np.eye(3), -_skew(head_offset_m)])  # a + α × r
-    rate = np.hstack([np.zeros((3, 9)), np.eye(3), np.zeros((3, 6))])
-    c = np.vstack([force, rate, np.eye(18)])
-    a = np.block([[zero, eye, zero], [zero, zero, eye], [zero, zero, zero]])
-    platform = control.ss(a, np.vstack([zero, zero, eye]), c, np.zeros((24, 6)))
-    passthrough = control.ss(np.zeros((0, 0)), np.zeros((0, 18)), np.zeros((18, 0)),
-                             np.eye(18))
-    return control.series(platform, control.append(perception_system(perception),
-                                                   passthrough))
-
-
 def _discrete(system: control.StateSpace, dt_s: float):
     d = control.sample_system(system, dt_s, method="zoh")
     return (np.asarray(d.A), np.asarray(d.B), np.asarray(d.C), np.asarray(d.D))
+
+
+def _held_input_prediction(a, b, c, d, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked outputs y_1…y_n = Ψ·x0 + Λ·w of a system whose input w is held over the horizon."""
+    powers, accumulated = [np.eye(a.shape[0])], [np.zeros_like(b)]
+    for _ in range(n):
+        accumulated.append(a @ accumulated[-1] + b)
+        powers.append(a @ powers[-1])
+    return (np.vstack([c @ powers[k] for k in range(1, n + 1)]),
+            np.vstack([c @ accumulated[k] + d for k in range(1, n + 1)]))
 
 
 def _condensed(a, b, c, n: int):
@@ -237,6 +251,9 @@ class MpcCueing:
         Treat a solve that takes longer than the solve period as failed (a
         real-time loop); False (default) keeps batch runs reproducible and only
         counts late solves.
+    feedforward : WashoutParameters, optional
+        The classical set whose rotational channel is fed forward; required
+        when, and only when, ``params.rotation_feedforward`` (module docstring).
 
     Notes
     -----
@@ -257,7 +274,8 @@ class MpcCueing:
     def __init__(self, params: MpcParameters, dt_s: float, legs: LegModel,
                  leg_limits: LegLimits, head_offset_m=(0.0, 0.0, 0.0),
                  perception: PerceptionModel | None = None,
-                 enforce_deadline: bool = False) -> None:
+                 enforce_deadline: bool = False,
+                 feedforward: WashoutParameters | None = None) -> None:
         self.params = params
         self.dt_s = require_positive("dt_s", dt_s, error=WashoutInputError)
         ratio = params.solve_period_s / self.dt_s
@@ -272,21 +290,26 @@ class MpcCueing:
         self.enforce_deadline = bool(enforce_deadline)
         head = require_array("head_offset_m", head_offset_m, (3,), error=WashoutInputError)
         self.perception = PerceptionModel() if perception is None else perception
-        system = _simulator_system(self.perception, head)
+        system = simulator_system(self.perception, head)
         n = params.horizon_steps
         a, b, c, _ = _discrete(system, params.solve_period_s)
         self._ox, self._ou = _condensed(a, b, c, n)
         self._plant = _discrete(system, self.dt_s)
         perception = perception_system(self.perception)
-        pa, pb, pc, pd = _discrete(perception, params.solve_period_s)
         self._perception = _discrete(perception, self.dt_s)
         # Aircraft perception over the horizon with its input held: y_k = Ψ x + Λ w.
-        powers, accumulated = [np.eye(pa.shape[0])], [np.zeros_like(pb)]
-        for _ in range(n):
-            accumulated.append(pa @ accumulated[-1] + pb)
-            powers.append(pa @ powers[-1])
-        self._psi = np.vstack([pc @ powers[k] for k in range(1, n + 1)])
-        self._lam = np.vstack([pc @ accumulated[k] + pd for k in range(1, n + 1)])
+        self._psi, self._lam = _held_input_prediction(
+            *_discrete(perception, params.solve_period_s), n)
+        self._feedforward = None
+        if params.rotation_feedforward != (feedforward is not None):
+            raise MpcParameterError(
+                "rotation_feedforward = true needs the classical set whose rotational channels "
+                "are fed forward" if feedforward is None else
+                "a feed-forward classical set was given but rotation_feedforward is false")
+        if feedforward is not None:
+            system = rotation_feedforward_system(feedforward, self.perception, head)
+            self._feedforward = (_discrete(system, self.dt_s), *_held_input_prediction(
+                *_discrete(system, params.solve_period_s), n))
         self._build_cost()
         self._tilt_rows = self._rows(12, (3, 4))
         self.reset()
@@ -316,27 +339,43 @@ class MpcCueing:
         """Platform at neutral and at rest; perception states empty; statistics cleared."""
         self._x = np.zeros(self._plant[0].shape[0])
         self._xa: np.ndarray | None = None
+        self._xf: np.ndarray | None = None  # rotation feed-forward
         self._u = np.zeros(6)
         self._plan = np.zeros((self.params.horizon_steps, 6))
         self._plan_step = 0
         self._washing_out = False
+        self._falling_back = False
+        self._feedforward_hold = np.zeros(3)  # body rate of the last solved plan's prediction
         self._active: np.ndarray | None = None
         self._count = 0
         self.statistics = MpcStatistics()
 
     # ----------------------------------------------------------------- solve
-    def _qp(self, reference: np.ndarray):
-        """H, f, A, lower, upper of the condensed QP at the current state."""
+    def _qp(self, reference: np.ndarray, feedforward=None):
+        """f, A, lower, upper of the condensed QP at the current state.
+
+        ``feedforward``: the rotation feed-forward's Euler angles and rates over the
+        horizon, (n, 3) each, added to the pose the legs are limited on.
+        """
         p, n = self.params, self.params.horizon_steps
         free = self._ox @ self._x
         target = np.zeros(n * _N_OUT)
         target.reshape(n, _N_OUT)[:, :6] = reference.reshape(n, 6)
         gradient = self._ou.T @ (self._q * (free - target))
-        shifted = np.vstack([self._plan[1:], self._plan[-1:]]).ravel()
+        # Linearised along the inputs still planned, the last held one step more, then zero
+        # jerk (washing out: the free response).
+        shifted = np.zeros((n, 6))
+        if not self._washing_out:
+            rest = self._plan[self._plan_step + 1:]
+            shifted[:len(rest)], shifted[len(rest)] = rest, self._plan[-1]
+        shifted = shifted.ravel()
         pose_rows, rate_rows = self._rows(6, range(6)), self._rows(12, range(6))
         ou_pose, ou_rate = self._ou[pose_rows], self._ou[rate_rows]
         pose0 = free[pose_rows].reshape(n, 6)
         rate0 = free[rate_rows].reshape(n, 6)
+        if feedforward is not None:
+            pose0[:, 3:] += feedforward[0]
+            rate0[:, 3:] += feedforward[1]
         nominal = pose0 + (ou_pose @ shifted).reshape(n, 6)
         lengths, jac = self._legs(nominal)
         jac = np.asarray(jac, dtype=float)
@@ -359,9 +398,16 @@ class MpcCueing:
         return gradient, a_matrix, lower, upper
 
     def _solve(self, aircraft: np.ndarray) -> None:
-        reference = self._psi @ self._xa + self._lam @ aircraft
         start = time.perf_counter()
-        gradient, a_matrix, lower, upper = self._qp(reference)
+        reference = self._psi @ self._xa + self._lam @ aircraft
+        feedforward = None
+        if self._feedforward is not None:
+            _, psi, lam = self._feedforward
+            n = self.params.horizon_steps
+            y = (psi @ self._xf + lam @ aircraft[3:]).reshape(n, FEEDFORWARD_OUTPUTS)
+            reference = reference - y[:, :6].ravel()  # the aircraft's cue less the feed-forward's
+            feedforward = (y[:, 6:9], y[:, 9:12])
+        gradient, a_matrix, lower, upper = self._qp(reference, feedforward)
         upper_all = np.concatenate([self._bounds, upper])
         lower_all = np.concatenate([-self._bounds, lower])
         sense = np.zeros(upper_all.size, dtype=np.intc)
@@ -377,23 +423,39 @@ class MpcCueing:
         if flag == 1 and not (late and self.enforce_deadline):
             self._plan = np.asarray(x).reshape(-1, 6)
             self._plan_step = 0
-            self._washing_out = False
+            self._washing_out = self._falling_back = False
+            self._feedforward_hold = aircraft[3:].copy()
             lam = np.asarray(info["lam"])
             self._active = np.flatnonzero(lam != 0.0)
             return
         stats.fallbacks += 1
         stats.failed += int(flag != 1)
+        self._falling_back = True
         self._active = None
         self._plan_step += 1
         if self._plan_step >= self.params.horizon_steps:
             self._washing_out = True
 
+    def _feedforward_input(self, w: np.ndarray) -> np.ndarray:
+        """The feed-forward's body-rate input: ``w``; during a fallback, the body rate the held
+        plan was predicted with, and zero once washing out (its high-pass then returns it to
+        neutral)."""
+        if not self._falling_back:
+            return w
+        return np.zeros(3) if self._washing_out else self._feedforward_hold
+
     def _fallback_input(self) -> np.ndarray:
-        """Critically damped third-order return to neutral (jerk), within the jerk bounds."""
+        """Third-order return of the total pose (with the rotation feed-forward) to neutral
+        (jerk), poles −b, −b, −w (brake, return), within the jerk bounds."""
         c = self._plant[2]
         pose, rate, accel = c[6:12] @ self._x, c[12:18] @ self._x, c[18:24] @ self._x
-        w = FALLBACK_OMEGA_RAD_S
-        u = -(w**3 * pose + 3.0 * w**2 * rate + 3.0 * w * accel)
+        if self._feedforward is not None:
+            angle, angle_rate, angle_accel = (self._feedforward[0][2][6:] @ self._xf).reshape(3, 3)
+            pose[3:] += angle
+            rate[3:] += angle_rate
+            accel[3:] += angle_accel
+        w, b = FALLBACK_OMEGA_RAD_S, FALLBACK_BRAKE_RAD_S  # (s + b)²(s + w)
+        u = -(w * b**2 * pose + (2.0 * w * b + b**2) * rate + (w + 2.0 * b) * accel)
         bounds = self._bounds[:6]
         return np.clip(u, -bounds, bounds)
 
@@ -404,6 +466,9 @@ class MpcCueing:
         pa, pb, _, _ = self._perception
         if self._xa is None:  # steady state at the first sample
             self._xa = np.linalg.solve(np.eye(pa.shape[0]) - pa, pb @ aircraft)
+        if self._feedforward is not None and self._xf is None:
+            fa, fb, _, _ = self._feedforward[0]
+            self._xf = np.linalg.solve(np.eye(fa.shape[0]) - fa, fb @ w)
         if self._count % self._every == 0:
             self._solve(aircraft)
             self._u = (self._fallback_input() if self._washing_out
@@ -413,6 +478,10 @@ class MpcCueing:
         a, b, c, _ = self._plant
         out[0], out[1], out[2] = c[6:12] @ self._x, c[12:18] @ self._x, c[18:24] @ self._x
         self._x = a @ self._x + b @ self._u
+        if self._feedforward is not None:
+            fa, fb, fc, _ = self._feedforward[0]
+            out[:, 3:] += (fc[6:] @ self._xf).reshape(3, 3)
+            self._xf = fa @ self._xf + fb @ self._feedforward_input(w)
         self._xa = pa @ self._xa + pb @ aircraft
         self._count += 1
 
