@@ -69,6 +69,7 @@ def _run(args: argparse.Namespace) -> int:
     from models.leg_constraints import mpc_cueing
     from pilot.flight_file import read_flight_file
     from pilot.validation import InputError
+    from washout.flight_trajectory import cued_trajectory
     from washout.washout_parameters import load_washout_parameters
 
     params = _mpc_params(args.mpc_params)
@@ -82,8 +83,7 @@ def _run(args: argparse.Namespace) -> int:
     feedforward = None if args.params is None else load_washout_parameters(args.params)
     flight = read_flight_file(args.flight)
     cueing = mpc_cueing(geometry, params, 1.0 / flight.sample_rate_hz, feedforward=feedforward)
-    trajectory = cueing.run(flight.specific_force_body, flight.angular_rate_body,
-                            t0_s=float(flight.t_s[0]))
+    trajectory = cued_trajectory(flight, cueing)
     trajectory.to_csv(args.output)
     stats = cueing.statistics.summary()
     peaks = dict(zip(("x", "y", "z", "phi", "theta", "psi"),

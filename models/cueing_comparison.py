@@ -33,6 +33,7 @@ from models.trajectory_feasibility import trajectory_feasibility
 from pilot.flight_file import FlightRecord
 from pilot.validation import InputError
 from washout.classical_washout import ClassicalWashout
+from washout.flight_trajectory import cued_trajectory
 from washout.mpc_cueing import MpcStatistics
 from washout.mpc_parameters import MpcParameters, load_mpc_parameters
 from washout.omct import (
@@ -152,9 +153,7 @@ def compare_cueing(geometry: HexapodGeometry, flights: Sequence[FlightRecord],
     for key, chain in (("classical", cw), ("mpc", model)):
         trajectories, statistics = [], MpcStatistics()
         for flight in flights:
-            chain.reset()
-            trajectories.append(chain.run(flight.specific_force_body, flight.angular_rate_body,
-                                          t0_s=float(flight.t_s[0])))
+            trajectories.append(cued_trajectory(flight, chain))
             if key == "mpc":
                 statistics.extend(chain.statistics)
         entry = cueing_metrics(geometry, flights, trajectories, names=names)

@@ -1,4 +1,5 @@
 import copy
+import dataclasses
 import re
 from pathlib import Path
 
@@ -19,6 +20,12 @@ from bench.design.config import (
 from pilot.aircraft import load_aircraft
 from pilot.maneuvers import DEFAULT_MANEUVERS
 from pilot.parameter_files import parameters_to_mapping, read_mapping
+from washout.mpc_parameters import (
+    MPC_HYBRID_PATH,
+    MPC_PATH,
+    load_mpc_parameters,
+    save_mpc_parameters,
+)
 from washout.washout_parameters import load_washout_parameters
 
 DEFAULT = read_mapping(DEFAULT_CONFIG_PATH)
@@ -291,17 +298,43 @@ def test_cli_bad_maneuver_name_is_exit_2_before_any_work(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize(("algorithm", "expected"), [
-    ("nope", "washout.algorithm must be one of 'classical', 'mpc' (got 'nope')"),
-    ("mpc", "washout.algorithm = 'mpc' is not wired into the design yet; "
-            "use cuebench washout run/compare"),
-])
-def test_cli_washout_algorithm_other_than_classical_is_exit_2(tmp_path, capsys, algorithm,
-                                                               expected):
-    path = _write(tmp_path / "d.toml", {"washout": {"algorithm": algorithm}})
+def test_cli_unknown_washout_algorithm_is_exit_2(tmp_path, capsys):
+    path = _write(tmp_path / "d.toml", {"washout": {"algorithm": "nope"}})
     assert main(["design", "--config", str(path), "-o", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and expected in err
+    assert err.count("\n") == 0
+    assert "washout.algorithm must be one of 'classical', 'mpc' (got 'nope')" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_washout_mpc_by_shipped_name_and_by_relative_path(tmp_path):
+    config = load_design_config(
+        _write(tmp_path / "d.toml", {"washout": {"algorithm": "mpc", "mpc": "mpc"}}))
+    assert config.washout.algorithm == "mpc"
+    assert config.washout.mpc == load_mpc_parameters(MPC_PATH)
+    (tmp_path / "sets").mkdir()
+    own = dataclasses.replace(load_mpc_parameters(MPC_HYBRID_PATH), name="own", rate_weight=7.0)
+    save_mpc_parameters(own, tmp_path / "sets" / "own.json")
+    nested = tmp_path / "configs"
+    nested.mkdir()
+    path = _write(nested / "d.toml", {"washout": {"algorithm": "mpc", "mpc": "../sets/own.json"}})
+    assert load_design_config(path).washout.mpc == own
+
+
+def test_washout_mpc_defaults_to_the_shipped_hybrid_set():
+    mpc = load_design_config().washout.mpc
+    assert mpc == load_mpc_parameters(MPC_HYBRID_PATH) and mpc.rotation_feedforward
+
+
+@pytest.mark.parametrize(("value", "expected"), [
+    ("nope", "'washout.mpc': unknown MPC set 'nope' (shipped: mpc, mpc_hybrid;"),
+    ("missing.json", "washout.mpc"),
+])
+def test_cli_bad_washout_mpc_is_exit_2_before_any_work(tmp_path, capsys, value, expected):
+    path = _write(tmp_path / "d.toml", {"washout": {"algorithm": "mpc", "mpc": value}})
+    assert main(["design", "--config", str(path), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and expected in err and str(path) in err
     assert not (tmp_path / "out").exists()
 
 

@@ -81,3 +81,42 @@ def test_design_exit_status_is_the_verdict(monkeypatch, tmp_path, capsys, result
     assert main(["design", "-o", str(tmp_path / "out"), "--quiet"]) == status
     err = capsys.readouterr().err
     assert ("design fails faults.guarded_pass: 0 (limit = 1)" in err) is not passed
+
+
+def _comparison(reduction=0.3, fallbacks=0, mpc_q=0.97):
+    """A ``cueing_comparison`` section (:func:`models.cueing_comparison.compare_cueing`)."""
+    classical = {"f_x": 0.9, "q": 0.95}
+    return {"total_error_reduction": reduction,
+            "correlation_at_least_classical": {"f_x": True, "q": mpc_q >= 0.95},
+            "algorithms": {"classical": {"correlation": classical, "fallbacks": 0},
+                           "mpc": {"correlation": {"f_x": 0.92, "q": mpc_q},
+                                   "fallbacks": fallbacks}}}
+
+
+def test_mpc_cueing_checks_pass_at_their_limits(results):
+    results["cueing_comparison"] = _comparison()
+    verdict = design_verdict(results)
+    names = ["cueing.error_reduction", "cueing.correlation", "cueing.fallbacks"]
+    assert all(_check(verdict, name)["passed"] for name in names)
+    assert describe(_check(verdict, "cueing.error_reduction")).endswith(": 0.3 (limit ≥ 0.2)")
+    # The smallest MPC − classical correlation difference: f_x, 0.92 − 0.9.
+    assert _check(verdict, "cueing.correlation")["value"] == pytest.approx(0.02, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("comparison", "failing"),
+    [
+        (_comparison(reduction=0.19), "cueing.error_reduction"),
+        (_comparison(mpc_q=0.94), "cueing.correlation"),
+        (_comparison(fallbacks=3), "cueing.fallbacks"),
+    ],
+)
+def test_each_mpc_shortfall_fails_the_verdict(results, comparison, failing):
+    results["cueing_comparison"] = comparison
+    verdict = design_verdict(results)
+    assert failing in verdict["failed"]
+    assert [n for n in verdict["failed"] if n.startswith("cueing.")] == [failing]
+
+
+def test_without_the_mpc_there_are_no_cueing_checks(results):
+    assert not any(c["name"].startswith("cueing.") for c in design_verdict(results)["checks"])

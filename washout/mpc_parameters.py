@@ -41,7 +41,12 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from pilot.parameter_files import load_parameters, save_parameters
+from pilot.parameter_files import (
+    holds_dataclass,
+    load_parameters,
+    resolve_shipped,
+    save_parameters,
+)
 from pilot.validation import InputError, require_non_negative, require_positive, require_range
 
 __all__ = [
@@ -50,6 +55,7 @@ __all__ = [
     "MpcParameterError",
     "MpcParameters",
     "load_mpc_parameters",
+    "resolve_mpc_path",
     "save_mpc_parameters",
 ]
 
@@ -165,6 +171,15 @@ class MpcParameters:
 def load_mpc_parameters(path: str | os.PathLike[str] | None = None) -> MpcParameters:
     """Load an MPC set from JSON or TOML; ``None`` gives the shipped set."""
     return load_parameters(MpcParameters, MPC_PATH if path is None else path)
+
+
+def resolve_mpc_path(path_or_name: str | os.PathLike[str]) -> Path:
+    """The MPC set named by a path or by a shipped set's name (``mpc``, ``mpc_hybrid``).
+
+    Unknown names raise :class:`MpcParameterError` listing the shipped sets.
+    """
+    return resolve_shipped(path_or_name, "MPC set", MPC_PATH.parent,
+                           holds_dataclass(MpcParameters), MpcParameterError)
 
 
 def save_mpc_parameters(params: MpcParameters, path: str | os.PathLike[str]) -> None:

@@ -27,7 +27,7 @@ from bench.campaign import run_campaign
 from bench.chain_omct_plot import plot_chain_omct
 from bench.design.config import DesignConfig
 from bench.design.feedback import iterate_feedback
-from bench.design.stage import StageContext, figure, simulator_trajectories
+from bench.design.stage import StageContext, StageUnavailable, figure, simulator_trajectories
 from bench.envelope_sweep import QUICK_SWEEP, SweepSettings, sweep_envelope
 from bench.fault_phases import scenario_matrix
 from bench.fault_scenario import CampaignSettings
@@ -204,8 +204,15 @@ def loads_stage(context: StageContext, directory: Path) -> dict[str, Any]:
 
 def feedback_stage(context: StageContext, directory: Path) -> dict[str, Any]:
     """Stage 8, Fig. 1's feedback: the whole-chain OMCT measured on the bench, back in the
-    pilot loop (:func:`bench.design.feedback.iterate_feedback`); one OMCT plot per iteration."""
+    pilot loop (:func:`bench.design.feedback.iterate_feedback`); one OMCT plot per iteration.
+
+    It re-tunes the classical washout, so with ``washout.algorithm = "mpc"`` (the bench
+    driven by the MPC) it is not run: :class:`StageUnavailable`, and the verdict fails
+    ``stage.feedback``."""
     config = context.config
+    if config.washout.algorithm == "mpc":
+        raise StageUnavailable("the feedback step re-tunes the classical washout; with the "
+                               "MPC it is not run")
     final = load_washout_parameters(context.upstream["codesign"].path("washout.json"))
     washouts = dict.fromkeys(TASKS, final)  # the co-designed set serves both tasks
     washouts, report = iterate_feedback(

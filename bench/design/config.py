@@ -48,6 +48,12 @@ from pilot.parameter_files import (
     resolve_relative,
 )
 from pilot.validation import InputError, require_range
+from washout.mpc_parameters import (
+    MPC_HYBRID_PATH,
+    MpcParameters,
+    load_mpc_parameters,
+    resolve_mpc_path,
+)
 from washout.washout_parameters import WashoutParameters, resolve_washout_path
 
 __all__ = [
@@ -77,7 +83,7 @@ DEFAULT_CONFIG_PATH = DATA_DIR / "wright_flyer_design.toml"
 #: The envelope sweep's budgets (``bench.loads_sweep``).
 LOADS_SWEEPS: tuple[str, ...] = ("full", "quick")
 #: Cueing algorithms ``washout.algorithm`` may name (:mod:`washout.classical_washout`,
-#: :mod:`washout.mpc_cueing`); the design runs only the classical one so far.
+#: :mod:`washout.mpc_cueing`).
 ALGORITHMS: tuple[str, ...] = ("classical", "mpc")
 
 
@@ -105,9 +111,15 @@ class WashoutSettings:
         Points per break frequency of the tuning's start grid
         (:func:`washout.washout_tuning.tune_washout`), 2–50.
     algorithm : str
-        The cueing algorithm: ``"classical"`` or ``"mpc"`` (:mod:`washout.mpc_cueing`).
-        The design pipeline runs the classical washout only; ``"mpc"`` is refused when
-        the configuration is read (``cuebench washout run/compare`` run the MPC).
+        The cueing algorithm that drives the bench: ``"classical"`` (the co-designed
+        washout) or ``"mpc"`` (:mod:`washout.mpc_cueing` with ``mpc`` on the co-designed
+        base, compared with the co-designed washout). The co-design loop tunes the
+        classical washout either way.
+    mpc : MpcParameters
+        The MPC set of ``algorithm = "mpc"``; in TOML a shipped name (``"mpc"``,
+        ``"mpc_hybrid"``) or a path relative to the configuration. Default: the shipped
+        hybrid set (``washout/data/mpc_hybrid.json``), which feeds the co-designed
+        washout's rotational channel forward.
     """
 
     initial: WashoutParameters
@@ -115,6 +127,7 @@ class WashoutSettings:
     simulation_delay_s: float = 0.07
     grid_points: int = 9
     algorithm: str = "classical"
+    mpc: MpcParameters = field(default_factory=lambda: load_mpc_parameters(MPC_HYBRID_PATH))
 
     def __post_init__(self) -> None:
         _positive_int("grid_points", self.grid_points, 2, 50)
@@ -435,10 +448,11 @@ def _resolve_references(
 ) -> tuple[dict[str, Any], frozenset[str]]:
     """One configuration layer with its references read and its paths made absolute.
 
-    ``aircraft`` and ``washout.initial`` strings become the mappings of the files they
-    name (and replace, rather than merge into, what a base gives: returned as the set of
-    dotted keys to replace); ``flights.maneuver_file`` and a ``hexapod.baseline`` path
-    resolve against ``base_dir``, the directory of the file that names them.
+    ``aircraft``, ``washout.initial`` and ``washout.mpc`` strings become the mappings of
+    the files they name (and replace, rather than merge into, what a base gives:
+    returned as the set of dotted keys to replace); ``flights.maneuver_file`` and a
+    ``hexapod.baseline`` path resolve against ``base_dir``, the directory of the file
+    that names them.
     """
     data = dict(data)
     replace = set()
@@ -448,10 +462,12 @@ def _resolve_references(
         )
         replace.add("aircraft")
     washout = data.get("washout")
-    if isinstance(washout, Mapping) and isinstance(washout.get("initial"), str):
-        data["washout"] = {**washout, "initial": _referenced_mapping(
-            "washout.initial", washout["initial"], resolve_washout_path, base_dir, source)}
-        replace.add("washout.initial")
+    for key, resolve in (("initial", resolve_washout_path), ("mpc", resolve_mpc_path)):
+        if isinstance(washout, Mapping) and isinstance(washout.get(key), str):
+            washout = {**washout, key: _referenced_mapping(
+                f"washout.{key}", washout[key], resolve, base_dir, source)}
+            data["washout"] = washout
+            replace.add(f"washout.{key}")
     flights = data.get("flights")
     if isinstance(flights, Mapping) and isinstance(flights.get("maneuver_file"), str):
         if flights["maneuver_file"]:
@@ -505,9 +521,6 @@ def _build(data: Mapping[str, Any], source: str) -> DesignConfig:
     except ParameterFileError as err:
         raise DesignConfigError(str(err)) from None
     _check_references(config, source)
-    if config.washout.algorithm == "mpc":
-        raise DesignConfigError(f"{source}: washout.algorithm = 'mpc' is not wired into the "
-                                "design yet; use cuebench washout run/compare")
     return config
 
 
@@ -516,8 +529,9 @@ def design_config_from_mapping(
 ) -> DesignConfig:
     """Build a :class:`DesignConfig` from a complete parsed TOML/JSON mapping, naming bad keys.
 
-    ``aircraft`` and ``washout.initial`` may be tables, or strings naming a
-    shipped file (``"wright_flyer"``, ``"cw2"``) or a path relative to ``base_dir``;
+    ``aircraft``, ``washout.initial`` and ``washout.mpc`` may be tables, or strings
+    naming a shipped file (``"wright_flyer"``, ``"cw2"``, ``"mpc_hybrid"``) or a path
+    relative to ``base_dir``;
     ``flights.maneuver_file`` and a ``hexapod.baseline`` path are resolved against
     ``base_dir`` too. The maneuver file, its maneuver names and the baseline geometry
     are read and checked here, before any stage runs.

@@ -11,7 +11,8 @@ Stages, in the order of Fig. 1, each calling the stage library that owns it:
    (:mod:`bench.design.codesign_stages`);
    ``codesign``: Fig. 1's loop, washout tuned on the base → envelope → geometry
    → washout re-tuned on the new base … (:func:`models.codesign.co_design`);
-4. ``trajectories``: the flight files through the co-designed washout (scale 1.0);
+4. ``trajectories``: the flight files through the co-designed washout, or the MPC
+   (``washout.algorithm``; scale 1.0), and the MPC against that washout;
 5. ``envelope``: the hyperellipsoid of the trajectories (Table 2, Fig. 12);
 6. ``hexapod``: the co-designed base on that envelope (k, Fig. 13);
    ``baseline_fit``: CW2 fitted to the same base, against the co-designed set;
@@ -82,7 +83,9 @@ from bench.design.stage import (
     simulator_trajectories,
 )
 from bench.design.verdict import design_verdict
+from models.cueing_comparison import compare_cueing
 from models.geometry import BASELINE_PATH, load_geometry, save_geometry
+from models.leg_constraints import mpc_cueing
 from models.optimisation import optimise_geometry
 from models.workspace import workspace_objective
 from models.workspace_plot import plot_rotation_slices, plot_translation_workspace
@@ -100,7 +103,8 @@ from pilot.validation import InputError
 from washout.envelope import DATA_DIR as ENVELOPE_DATA_DIR
 from washout.envelope import fit_envelope, load_envelope
 from washout.envelope_plot import plot_envelope_pairs
-from washout.flight_trajectory import trajectory_from_flight
+from washout.flight_trajectory import cued_trajectory, trajectory_from_flight
+from washout.mpc_cueing import MpcStatistics
 from washout.omct import run_omct
 from washout.omct_plot import plot_omct
 from washout.washout_parameters import load_washout_parameters, save_washout_parameters
@@ -236,21 +240,49 @@ def _flights_stage(context: StageContext, directory: Path) -> dict[str, Any]:
     }
 
 
+def _trajectories_inputs(config: DesignConfig) -> dict[str, Any]:
+    return {"algorithm": config.washout.algorithm,
+            "mpc": parameters_to_mapping(config.washout.mpc)}
+
+
 def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any]:
-    """Stage 4: the flight files through the co-designed washout, at scale 1.0."""
+    """Stage 4: the flight files through the cueing that drives the bench, at scale 1.0.
+
+    ``washout.algorithm = "classical"``: the co-designed washout. ``"mpc"``: the MPC
+    (:func:`models.leg_constraints.mpc_cueing`) on the co-designed base, from neutral,
+    with the co-designed washout's rotation fed forward if its set asks for it; the
+    report then holds ``cueing_comparison`` (:func:`models.cueing_comparison.compare_cueing`,
+    the MPC against the co-designed washout on the same base and flights).
+    """
     flights = context.upstream["flights"]
-    params = load_washout_parameters(context.upstream["codesign"].path("washout.json"))
-    bar = context.progress_bar("simulator trajectories", len(flights.data["flights"]))
+    codesign = context.upstream["codesign"]
+    params = load_washout_parameters(codesign.path("washout.json"))
+    records = [read_flight_file(flights.path(flight["file"])) for flight in flights.data["flights"]]
+    names = [flight["maneuver"] for flight in flights.data["flights"]]
+    mpc = context.config.washout.mpc if context.config.washout.algorithm == "mpc" else None
+    if mpc is not None:
+        base = load_geometry(codesign.path("geometry.json"))
+        cueing = mpc_cueing(base, mpc, round(1.0 / records[0].sample_rate_hz, 9),
+                            feedforward=params if mpc.rotation_feedforward else None)
+        statistics = MpcStatistics()
+    bar = context.progress_bar("simulator trajectories", len(records))
     rows = []
-    for flight in flights.data["flights"]:
-        trajectory = trajectory_from_flight(read_flight_file(flights.path(flight["file"])), params)
-        name = f"{flight['maneuver']}.csv"
-        trajectory.to_csv(directory / name)
+    for name, record in zip(names, records, strict=True):
+        if mpc is None:
+            trajectory = trajectory_from_flight(record, params)
+        else:
+            trajectory = cued_trajectory(record, cueing)
+            statistics.extend(cueing.statistics)
+        trajectory.to_csv(directory / f"{name}.csv")
         peak = np.max(np.abs(trajectory.pose), axis=0)
-        rows.append({"maneuver": flight["maneuver"], "file": name,
+        rows.append({"maneuver": name, "file": f"{name}.csv",
                      "samples": len(trajectory), "peak_pose": peak.tolist()})
-        bar.advance(flight["maneuver"])
-    return {"detail": f"{len(rows)} trajectories", "trajectories": rows}
+        bar.advance(name)
+    if mpc is None:
+        return {"detail": f"{len(rows)} trajectories", "trajectories": rows}
+    comparison = compare_cueing(base, records, params, mpc, names=names, omct=True)
+    return {"detail": f"{len(rows)} MPC trajectories", "trajectories": rows,
+            "mpc": statistics.summary(), "report": {"cueing_comparison": comparison}}
 
 
 def _envelope_stage(context: StageContext, directory: Path) -> dict[str, Any]:
@@ -334,7 +366,7 @@ STAGES: tuple[Stage, ...] = (
           tradeoff_stage),
     Stage("codesign", ("washout", "flights", "tradeoff"),
           sections("aircraft", "hexapod", "codesign"), codesign_stage),
-    Stage("trajectories", ("flights", "codesign"), lambda config: None, _trajectories_stage),
+    Stage("trajectories", ("flights", "codesign"), _trajectories_inputs, _trajectories_stage),
     Stage("envelope", ("trajectories",), lambda config: None, _envelope_stage),
     Stage("hexapod", ("envelope", "codesign"), sections("hexapod"), _hexapod_stage),
     Stage("baseline_fit", ("codesign", "flights"), sections("aircraft", "washout"),

@@ -41,6 +41,12 @@ The checks, each with its value and limit, are read from the results mapping
 ``hexapod.objective``
     the optimised base holds the whole motion envelope: k ≥ 1 (paper Fig. 13;
     k < 1 means the envelope is scaled by k to fit).
+``cueing.error_reduction``, ``cueing.correlation`` and ``cueing.fallbacks``
+    with ``washout.algorithm = "mpc"`` (:func:`models.cueing_comparison.compare_cueing`,
+    the MPC against the co-designed washout on the same base and flights): a total
+    perception error at least 20 % lower, a perceived-cue correlation at least the
+    classical washout's in every axis (value: the smallest MPC − classical difference),
+    and no solver fallback.
 ``feedback.holds``
     Fig. 1's feedback step: the pilot's behaviour holds with the motion system
     measured on the bench (:mod:`bench.design.feedback`).
@@ -59,7 +65,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
-__all__ = ["RAN", "Check", "describe", "design_checks", "design_verdict", "format_value"]
+__all__ = [
+    "MPC_ERROR_REDUCTION",
+    "RAN",
+    "Check",
+    "describe",
+    "design_checks",
+    "design_verdict",
+    "format_value",
+]
 
 #: Stage statuses that count as having run.
 RAN = ("computed", "cached")
@@ -154,6 +168,30 @@ def _loads_checks(loads: Any) -> list[Check]:
     return checks
 
 
+#: The least relative reduction of the total perception error the MPC must reach.
+MPC_ERROR_REDUCTION = 0.20
+
+
+def _cueing_checks(comparison: Any) -> list[Check]:
+    if not isinstance(comparison, Mapping) or "algorithms" not in comparison:
+        return []
+    reduction = _number(comparison.get("total_error_reduction"))
+    classical = comparison["algorithms"]["classical"]["correlation"]
+    mpc = comparison["algorithms"]["mpc"]
+    differences = [(mpc["correlation"][axis] or 0.0) - (classical[axis] or 0.0)
+                   for axis in classical]
+    at_least = comparison.get("correlation_at_least_classical") or {}
+    fallbacks = mpc.get("fallbacks")
+    return [
+        Check("cueing.error_reduction", "trajectories", reduction, "≥", MPC_ERROR_REDUCTION,
+              "1", reduction is not None and reduction >= MPC_ERROR_REDUCTION),
+        Check("cueing.correlation", "trajectories", min(differences, default=None), "≥", 0.0,
+              "1", bool(at_least) and all(at_least.values())),
+        Check("cueing.fallbacks", "trajectories", fallbacks, "=", 0, "",
+              fallbacks == 0),
+    ]
+
+
 def design_checks(results: Mapping[str, Any]) -> list[Check]:
     """Every check of the design in ``results`` (see the module docstring), in stage order."""
     checks = [
@@ -203,6 +241,7 @@ def design_checks(results: Mapping[str, Any]) -> list[Check]:
     if unguarded:
         checks.append(_fraction_check("faults.unguarded_flagged", unguarded))
     checks += _loads_checks(results.get("loads"))
+    checks += _cueing_checks(results.get("cueing_comparison"))
     phase_flights = {row.get("trajectory") for row in faults if row.get("trajectory")}
     if faults and len(results.get("flights") or []) >= 2:
         checks.append(Check("faults.phase_flights", "faults", len(phase_flights), "≥", 2,
