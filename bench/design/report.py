@@ -13,7 +13,8 @@ the paper's results section: Table 1 (pilot-model adaptation) and Table 2 (motio
 envelope) next to the published values, the equivalents of Figs 9–13, the OMCT of
 the washout alone and of the whole chain measured on the bench, the verification
 runs, the fault campaign (as a fault type × leg × phase matrix,
-:mod:`bench.design.report_fault_matrix`), the member loads of the envelope sweep, and
+:mod:`bench.design.report_fault_matrix`), the MPC against the classical washout when
+the MPC drives the bench, the member loads of the envelope sweep, and
 Fig. 1's feedback step. Wide tables are
 split into column groups so that the page fits a 1280 px window.
 
@@ -38,6 +39,9 @@ whose layout is:
     :meth:`bench.envelope_sweep.SweepResult.to_dict`: ``scale``, ``objective``,
     ``worst`` and ``members``, a list of {``member``, ``peak_n``, ``design_load_n``,
     ``margin``, ``pose`` (keyed by DOF, SI), ``trajectory``, ``time_s``}
+``cueing_comparison``
+    with ``washout.algorithm = "mpc"``: :func:`models.cueing_comparison.compare_cueing`
+    (a classical-vs-MPC table, :mod:`bench.design.report_cueing`; absent: not shown)
 ``verification``, ``faults``
     lists of rows; a row's ``rrd`` is a path relative to the output directory
 ``figures``
@@ -61,6 +65,7 @@ from bench.design.report_codesign import (
     finding,
     tradeoff_table,
 )
+from bench.design.report_cueing import cueing_rows
 from bench.design.report_fault_matrix import fault_counts, fault_matrix
 from bench.design.report_plot import plot_check_margins
 from bench.design.verdict import RAN, describe, design_verdict, format_value
@@ -448,6 +453,12 @@ def _weights_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return _table(header, body)
 
 
+def _cueing(comparison: Mapping[str, Any]) -> str:
+    rows = [[_cell(label), _cell(classical), _cell(mpc)]
+            for label, classical, mpc in cueing_rows(comparison)]
+    return _table(["quantity", "classical", "MPC"], rows)
+
+
 def _feedback(feedback: Mapping[str, Any]) -> str:
     parts = [_mapping_table({k: v for k, v in feedback.items() if k != "iterations"})]
     for i, iteration in enumerate(feedback.get("iterations", [])):
@@ -519,6 +530,9 @@ def _render_html(results: Mapping[str, Any], verdict: Mapping[str, Any],
             _table2(results["envelope"]) if results.get("envelope") else None,
         ),
         _section("Fig. 12: simulator trajectories", _figures(by_group.get("envelope", []))),
+        *([_section("Cueing: the MPC against the co-designed washout, same base and flights",
+                    _cueing(results["cueing_comparison"]))]
+          if results.get("cueing_comparison") else []),
         _section(
             "Fig. 13: hexapod optimisation",
             (_mapping_table(_hexapod_summary(results["hexapod"])) if results.get("hexapod")
