@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,8 +34,8 @@ from models.trajectory_feasibility import trajectory_feasibility
 from pilot.flight_file import FlightRecord
 from pilot.validation import InputError
 from washout.classical_washout import ClassicalWashout
-from washout.flight_trajectory import cued_trajectory
-from washout.mpc_cueing import MpcStatistics
+from washout.flight_trajectory import Cueing, cued_trajectory
+from washout.mpc_cueing import MpcCueing, MpcStatistics
 from washout.mpc_parameters import MpcParameters, load_mpc_parameters
 from washout.omct import (
     DEFAULT_AMPLITUDES,
@@ -47,7 +48,8 @@ from washout.perception import PerceptionModel
 from washout.simulator_trajectory import SimulatorTrajectory
 from washout.washout_parameters import WashoutParameters
 
-__all__ = ["OMCT_BAND_RAD_S", "OMCT_PILOT_TESTS", "compare_cueing", "cueing_metrics"]
+__all__ = ["OMCT_BAND_RAD_S", "OMCT_PILOT_TESTS", "CueingRun", "compare_cueing", "cue_flights",
+           "cueing_metrics"]
 
 #: OMCT frequencies of the comparison: the pilot's crossover band [rad/s].
 OMCT_BAND_RAD_S = (0.398, 1.0, 2.512, 3.981)
@@ -108,9 +110,40 @@ def _omct(chain, dt_s: float, pilot_offset_m) -> dict[str, object]:
     return {"frequencies_rad_s": list(OMCT_BAND_RAD_S), "tests": tests}
 
 
+@dataclass(frozen=True)
+class CueingRun:
+    """One cueing algorithm over a set of flights.
+
+    Attributes
+    ----------
+    cueing : Cueing
+        The algorithm (its state is that after the last flight).
+    trajectories : list of SimulatorTrajectory
+        One per flight, each from neutral on the flight's clock.
+    statistics : MpcStatistics
+        The MPC's solves over all flights (empty for the classical washout).
+    """
+
+    cueing: Cueing
+    trajectories: list[SimulatorTrajectory]
+    statistics: MpcStatistics
+
+
+def cue_flights(cueing: Cueing, flights: Sequence[FlightRecord]) -> CueingRun:
+    """``flights`` through ``cueing``, one by one, each from neutral
+    (:func:`washout.flight_trajectory.cued_trajectory`)."""
+    trajectories, statistics = [], MpcStatistics()
+    for flight in flights:
+        trajectories.append(cued_trajectory(flight, cueing))
+        if isinstance(cueing, MpcCueing):
+            statistics.extend(cueing.statistics)
+    return CueingRun(cueing, trajectories, statistics)
+
+
 def compare_cueing(geometry: HexapodGeometry, flights: Sequence[FlightRecord],
                    classical: WashoutParameters, mpc: MpcParameters | None = None, *,
-                   names: Sequence[str] | None = None, omct: bool = True) -> dict[str, object]:
+                   names: Sequence[str] | None = None, omct: bool = True,
+                   mpc_run: CueingRun | None = None) -> dict[str, object]:
     """Cue ``flights`` with the classical set and with the MPC on ``geometry``; compare.
 
     Parameters
@@ -127,6 +160,9 @@ def compare_cueing(geometry: HexapodGeometry, flights: Sequence[FlightRecord],
         Flight names, for the feasibility report.
     omct : bool
         Also run the OMCT in the crossover band (a few seconds per algorithm).
+    mpc_run : CueingRun, optional
+        The MPC's run of ``flights`` when the caller has cued them already (with the
+        MPC that ``mpc`` gives on ``geometry``): reused, not cued again.
 
     Returns
     -------
@@ -145,29 +181,26 @@ def compare_cueing(geometry: HexapodGeometry, flights: Sequence[FlightRecord],
     if len(rates) != 1:
         raise InputError(f"flights must share one sample rate (got {sorted(rates)} Hz)")
     dt = 1.0 / rates.pop()
+    if mpc_run is None:
+        mpc = mpc if mpc is not None else load_mpc_parameters()
+        mpc_run = cue_flights(mpc_cueing(
+            geometry, mpc, dt, feedforward=classical if mpc.rotation_feedforward else None),
+            flights)
+    runs = {"classical": cue_flights(ClassicalWashout(classical, dt), flights), "mpc": mpc_run}
     results = {}
-    cw = ClassicalWashout(classical, dt)
-    mpc = mpc if mpc is not None else load_mpc_parameters()
-    model = mpc_cueing(geometry, mpc, dt,
-                       feedforward=classical if mpc.rotation_feedforward else None)
-    for key, chain in (("classical", cw), ("mpc", model)):
-        trajectories, statistics = [], MpcStatistics()
-        for flight in flights:
-            trajectories.append(cued_trajectory(flight, chain))
-            if key == "mpc":
-                statistics.extend(chain.statistics)
-        entry = cueing_metrics(geometry, flights, trajectories, names=names)
-        summary = statistics.summary()
+    for key, run in runs.items():
+        entry = cueing_metrics(geometry, flights, run.trajectories, names=names)
+        summary = run.statistics.summary()
         entry["fallbacks"] = summary["fallbacks"]
         if key == "mpc":
             entry["solve_ms"] = summary["solve_ms"]
             entry["solves"] = summary["solves"]
             entry["late"] = summary["late"]
-        entry["params"] = classical.name if key == "classical" else model.params.name
+        entry["params"] = classical.name if key == "classical" else run.cueing.params.name
         results[key] = entry
     if omct:
-        results["classical"]["omct"] = _omct(cw, dt, geometry.pilot_head_m)
-        results["mpc"]["omct"] = _omct(model, dt, geometry.pilot_head_m)
+        for key, run in runs.items():
+            results[key]["omct"] = _omct(run.cueing, dt, geometry.pilot_head_m)
     c, m = results["classical"], results["mpc"]
     reduction = 1.0 - m["perception_error_total"] / c["perception_error_total"]
     at_least = {axis: (m["correlation"][axis] or 0.0) >= (c["correlation"][axis] or 0.0)

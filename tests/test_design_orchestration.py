@@ -6,7 +6,7 @@ import json
 import matplotlib.pyplot as plt
 
 from bench.design.config import load_design_config
-from bench.design.pipeline import run_design
+from bench.design.pipeline import STAGES, run_design
 from bench.design.report import report_references
 from bench.design.stage import Stage, StageUnavailable
 
@@ -85,3 +85,12 @@ def test_report_collects_figures_and_recordings(tmp_path):
     assert "figures/first/plot.png" in targets and "rrd/second/run.rrd" in targets
     for target in targets:
         assert (tmp_path / target).is_file(), target
+
+
+def test_the_cueing_algorithm_keys_only_the_stages_that_use_it():
+    classical = load_design_config()
+    mpc = dataclasses.replace(classical, washout=dataclasses.replace(classical.washout,
+                                                                     algorithm="mpc"))
+    changed = {stage.name for stage in STAGES if stage.inputs(classical) != stage.inputs(mpc)}
+    # The classical washout's tuning and the CW2 fit do not depend on the algorithm.
+    assert changed == {"trajectories", "feedback"}

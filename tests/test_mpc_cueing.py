@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from bench.design.cli import main
+from models.cueing_comparison import compare_cueing, cue_flights
 from models.geometry import OPTIMISED_PATH, load_geometry
 from models.kinematics import inverse_kinematics
 from models.leg_constraints import HexapodLegs, leg_limits, mpc_cueing
@@ -392,3 +393,24 @@ def test_feedforward_mismatch_is_named(classical, geometry, hybrid, smoothing, m
 def test_rotation_feedforward_must_be_a_boolean():
     with pytest.raises(MpcParameterError, match="rotation_feedforward must be true or false"):
         MpcParameters(name="x", source="y", rotation_feedforward=1)
+
+
+def test_compare_reuses_an_mpc_run_with_the_same_figures(classical, geometry):
+    # The design cues the flights once and hands the run to the comparison.
+    t = np.arange(400) * DT
+    f, w = np.tile(REST, (400, 1)), np.zeros((400, 3))
+    f[:, 0] += 0.4 * np.sin(1.2 * t)
+    w[:, 1] = 0.03 * np.sin(2.0 * t)
+    flights = [FlightRecord(t, f, w, np.zeros((400, 3)))]
+    hybrid = load_mpc_parameters(MPC_HYBRID_PATH)
+    fresh = compare_cueing(geometry, flights, classical, hybrid, omct=False)
+    run = cue_flights(mpc_cueing(geometry, hybrid, DT, feedforward=classical), flights)
+    reused = compare_cueing(geometry, flights, classical, hybrid, omct=False, mpc_run=run)
+    assert len(run.statistics.solve_times_s) == 400 // 5  # one solve per 50 ms
+    for key in ("classical", "mpc"):
+        a, b = fresh["algorithms"][key], reused["algorithms"][key]
+        assert_allclose(b["perception_error_total"], a["perception_error_total"], rtol=1e-12)
+        assert b["correlation"] == a["correlation"]  # same computation: bit for bit
+    assert reused["algorithms"]["mpc"]["fallbacks"] == fresh["algorithms"]["mpc"]["fallbacks"]
+    # Not cued again: the solve times are the run's own (a second run would time anew).
+    assert reused["algorithms"]["mpc"]["solve_ms"] == run.statistics.summary()["solve_ms"]

@@ -83,7 +83,7 @@ from bench.design.stage import (
     simulator_trajectories,
 )
 from bench.design.verdict import design_verdict
-from models.cueing_comparison import compare_cueing
+from models.cueing_comparison import CueingRun, compare_cueing
 from models.geometry import BASELINE_PATH, load_geometry, save_geometry
 from models.leg_constraints import mpc_cueing
 from models.optimisation import optimise_geometry
@@ -241,8 +241,22 @@ def _flights_stage(context: StageContext, directory: Path) -> dict[str, Any]:
 
 
 def _trajectories_inputs(config: DesignConfig) -> dict[str, Any]:
-    return {"algorithm": config.washout.algorithm,
-            "mpc": parameters_to_mapping(config.washout.mpc)}
+    washout = config.washout
+    return {"algorithm": washout.algorithm,
+            "mpc": parameters_to_mapping(washout.mpc) if washout.algorithm == "mpc" else None}
+
+
+#: The ``washout`` keys that choose the cueing driving the bench, not the classical washout.
+_CUEING_KEYS = ("algorithm", "mpc")
+
+
+def _classical_washout_inputs(config: DesignConfig) -> dict[str, Any]:
+    """The aircraft and the classical washout's settings, without the cueing algorithm's:
+    the stages that tune or fit the classical washout do not depend on them."""
+    inputs = sections("aircraft", "washout")(config)
+    inputs["washout"] = {key: value for key, value in inputs["washout"].items()
+                         if key not in _CUEING_KEYS}
+    return inputs
 
 
 def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any]:
@@ -264,7 +278,7 @@ def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any
         base = load_geometry(codesign.path("geometry.json"))
         cueing = mpc_cueing(base, mpc, round(1.0 / records[0].sample_rate_hz, 9),
                             feedforward=params if mpc.rotation_feedforward else None)
-        statistics = MpcStatistics()
+        run = CueingRun(cueing, [], MpcStatistics())
     bar = context.progress_bar("simulator trajectories", len(records))
     rows = []
     for name, record in zip(names, records, strict=True):
@@ -272,7 +286,8 @@ def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any
             trajectory = trajectory_from_flight(record, params)
         else:
             trajectory = cued_trajectory(record, cueing)
-            statistics.extend(cueing.statistics)
+            run.trajectories.append(trajectory)
+            run.statistics.extend(cueing.statistics)
         trajectory.to_csv(directory / f"{name}.csv")
         peak = np.max(np.abs(trajectory.pose), axis=0)
         rows.append({"maneuver": name, "file": f"{name}.csv",
@@ -280,9 +295,9 @@ def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any
         bar.advance(name)
     if mpc is None:
         return {"detail": f"{len(rows)} trajectories", "trajectories": rows}
-    comparison = compare_cueing(base, records, params, mpc, names=names, omct=True)
+    comparison = compare_cueing(base, records, params, mpc, names=names, omct=True, mpc_run=run)
     return {"detail": f"{len(rows)} MPC trajectories", "trajectories": rows,
-            "mpc": statistics.summary(), "report": {"cueing_comparison": comparison}}
+            "mpc": run.statistics.summary(), "report": {"cueing_comparison": comparison}}
 
 
 def _envelope_stage(context: StageContext, directory: Path) -> dict[str, Any]:
@@ -360,7 +375,7 @@ def _hexapod_stage(context: StageContext, directory: Path) -> dict[str, Any]:
 #: The stages of Fig. 1, in the order they run.
 STAGES: tuple[Stage, ...] = (
     Stage("pilot", (), sections("aircraft"), _pilot_stage),
-    Stage("washout", ("pilot",), sections("aircraft", "washout"), _washout_stage),
+    Stage("washout", ("pilot",), _classical_washout_inputs, _washout_stage),
     Stage("flights", ("pilot",), _flight_inputs, _flights_stage),
     Stage("tradeoff", ("washout", "flights"), sections("aircraft", "hexapod", "codesign"),
           tradeoff_stage),
@@ -369,7 +384,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("trajectories", ("flights", "codesign"), _trajectories_inputs, _trajectories_stage),
     Stage("envelope", ("trajectories",), lambda config: None, _envelope_stage),
     Stage("hexapod", ("envelope", "codesign"), sections("hexapod"), _hexapod_stage),
-    Stage("baseline_fit", ("codesign", "flights"), sections("aircraft", "washout"),
+    Stage("baseline_fit", ("codesign", "flights"), _classical_washout_inputs,
           baseline_fit_stage),
     Stage("verification", ("hexapod", "trajectories"), verification_inputs,
           verification_stage),
