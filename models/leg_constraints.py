@@ -19,6 +19,7 @@ from models.geometry import HexapodGeometry
 from models.kinematics import inverse_kinematics, jacobian
 from models.trajectory_feasibility import DEFAULT_STROKE_MARGIN_FRACTION
 from pilot.validation import require_range
+from washout.envelope import MotionEnvelope
 from washout.mpc_cueing import LegLimits, MpcCueing
 from washout.mpc_parameters import MpcParameters, load_mpc_parameters
 from washout.washout_parameters import WashoutParameters
@@ -58,7 +59,8 @@ def mpc_cueing(geometry: HexapodGeometry, params: MpcParameters | None = None,
                dt_s: float = 0.01, *,
                stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION,
                enforce_deadline: bool = False,
-               feedforward: WashoutParameters | None = None) -> MpcCueing:
+               feedforward: WashoutParameters | None = None,
+               envelope: MotionEnvelope | None = None) -> MpcCueing:
     """The MPC cueing of ``geometry``: its legs, its limits, matched at the pilot's head.
 
     Parameters
@@ -71,6 +73,8 @@ def mpc_cueing(geometry: HexapodGeometry, params: MpcParameters | None = None,
     feedforward : WashoutParameters, optional
         The classical set whose rotational channel a set with
         ``rotation_feedforward`` feeds forward (:class:`washout.mpc_cueing.MpcCueing`).
+    envelope : MotionEnvelope, optional
+        A hyperellipsoid the pose must also stay in (:class:`washout.mpc_cueing.MpcCueing`).
 
     Examples
     --------
@@ -82,4 +86,4 @@ def mpc_cueing(geometry: HexapodGeometry, params: MpcParameters | None = None,
     return MpcCueing(params if params is not None else load_mpc_parameters(), dt_s,
                      HexapodLegs(geometry), leg_limits(geometry, stroke_margin_fraction),
                      head_offset_m=geometry.pilot_head_m, enforce_deadline=enforce_deadline,
-                     feedforward=feedforward)
+                     feedforward=feedforward, envelope=envelope)

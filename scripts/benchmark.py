@@ -287,7 +287,7 @@ def integrated_design() -> dict[str, float]:
 
 @benchmark
 def perception() -> dict[str, float]:
-    """Perception error of the five flight files' washout trajectories (issue 12; < 20 ms)."""
+    """Perception error of the five flight files' washout trajectories (< 20 ms)."""
     import tempfile
     from pathlib import Path
 
@@ -349,7 +349,7 @@ def washout_classical() -> dict[str, float]:
 
 @benchmark
 def washout_workspace_tuning() -> dict[str, float]:
-    """Feasibility of the five flights' trajectories on a base; the workspace-aware tune (issue 12).
+    """Feasibility of the five flights' trajectories on a base; the workspace-aware tune.
 
     ``trajectory_feasibility_eval_ms``: one check of every sample (real IK, leg
     velocities, joint angles, interference); ``washout_workspace_tune_s``: the full
@@ -507,7 +507,7 @@ def jsbsim_aircraft() -> dict[str, float]:
 
 @benchmark
 def washout_mpc() -> dict[str, float]:
-    """MPC cueing solve times on the Wright Flyer flights and the optimised base (issue 17).
+    """MPC cueing solve times on the Wright Flyer flights and the optimised base.
 
     One core (``taskset`` where available). The flights are generated once into a
     temporary folder (seed 0). Real time needs the median well under, and the p99
@@ -549,6 +549,65 @@ def washout_mpc() -> dict[str, float]:
         "washout_mpc_solve_period_ms": 1e3 * cueing.params.solve_period_s,
         "washout_mpc_fallbacks": float(fallbacks),
         "washout_mpc_samples_per_s": samples / wall,
+    }
+
+
+@benchmark
+def washout_mpc_hybrid() -> dict[str, float]:
+    """The design's MPC against the tuned classical washout, side by side, on one core.
+
+    The five Wright Flyer flights (seed 0) on the optimised base. The peer is the
+    classical set tuned for that base (the workspace-aware tune, quick budget, with its
+    command smoothing); the MPC is the shipped hybrid, which feeds that set's rotation
+    forward, held to an envelope the base holds (:func:`models.mpc_envelope.fit_mpc_to_base`).
+    """
+    import os
+    import tempfile
+
+    from models.cueing_comparison import compare_cueing
+    from models.geometry import OPTIMISED_PATH, load_geometry
+    from models.mpc_envelope import fit_mpc_to_base
+    from models.trajectory_feasibility import feasibility_margin
+    from pilot.aircraft import load_aircraft
+    from pilot.flight_file import read_flight_file
+    from pilot.flight_generation import generate_flights
+    from washout.mpc_parameters import MPC_HYBRID_PATH, load_mpc_parameters
+    from washout.washout_parameters import default_run_parameters
+    from washout.workspace_tuning import flight_perception, tune_workspace_washout
+
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    with tempfile.TemporaryDirectory() as folder:
+        flights = [read_flight_file(p) for p in generate_flights(folder, progress=False)]
+    geometry = load_geometry(OPTIMISED_PATH)
+    classical = tune_workspace_washout(
+        load_aircraft(), default_run_parameters(), flights, feasibility_margin(geometry),
+        budget="quick", perception=flight_perception(flights, geometry.pilot_head_m)).params
+    hybrid = load_mpc_parameters(MPC_HYBRID_PATH)
+    started = time.perf_counter()
+    fit = fit_mpc_to_base(geometry, hybrid, flights, classical)
+    fit_s = time.perf_counter() - started
+    comparison = compare_cueing(geometry, flights, classical, hybrid, omct=False,
+                                mpc_run=fit.run)
+    runs = comparison["algorithms"]
+    gains = [runs["mpc"]["correlation"][axis] - runs["classical"]["correlation"][axis]
+             for axis in runs["mpc"]["correlation"]]
+    solve = runs["mpc"]["solve_ms"]
+    return {
+        "mpc_hybrid_classical_error_total": runs["classical"]["perception_error_total"],
+        "mpc_hybrid_error_total": runs["mpc"]["perception_error_total"],
+        "mpc_hybrid_error_reduction": comparison["total_error_reduction"],
+        "mpc_hybrid_min_correlation_gain": float(min(gains)),
+        "mpc_hybrid_classical_peak_stroke_fraction": runs["classical"]["peak_stroke_fraction"],
+        "mpc_hybrid_peak_stroke_fraction": runs["mpc"]["peak_stroke_fraction"],
+        "mpc_hybrid_free_objective": fit.rounds[0]["objective"],
+        "mpc_hybrid_held_objective": fit.objective,
+        "mpc_hybrid_rounds": float(len(fit.rounds)),
+        "mpc_hybrid_fallbacks": float(runs["mpc"]["fallbacks"]),
+        "mpc_hybrid_solve_ms_median": solve["median"],
+        "mpc_hybrid_solve_ms_p99": solve["p99"],
+        "mpc_hybrid_solve_ms_max": solve["max"],
+        "mpc_hybrid_fit_to_base_s": fit_s,
     }
 
 

@@ -187,5 +187,11 @@ def test_mpc_design_runs_end_to_end_with_the_comparison_and_its_checks(tmp_path)
     assert checks["cueing.fallbacks"]["value"] == mpc["fallbacks"]
     assert checks["cueing.correlation"]["passed"] == all(
         comparison["correlation_at_least_classical"].values())
+    # The envelope stage's k is the one the MPC was held to reach (the trajectories read back
+    # from their CSV files; 1e-6 covers the text round trip).
+    held = results["mpc_envelope"]
+    assert math.isclose(results["hexapod"]["optimised_objective"], held["objective"],
+                        rel_tol=1e-6)
+    assert held["rounds"][-1]["objective"] == held["objective"]
     assert "Cueing: the MPC against the co-designed washout" in (
         tmp_path / "out" / "index.html").read_text()

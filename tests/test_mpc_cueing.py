@@ -370,7 +370,8 @@ def test_hybrid_shipped_set_feeds_rotation_forward():
     params = load_mpc_parameters(MPC_HYBRID_PATH)
     assert params.rotation_feedforward
     assert dataclasses.replace(params, rotation_feedforward=False) == dataclasses.replace(
-        load_mpc_parameters(), name=params.name, source=params.source, rate_weight=18.0)
+        load_mpc_parameters(), name=params.name, source=params.source, rate_weight=18.0,
+        envelope_shape=(1.0, 1.0, 0.5, 1.0, 2.0, 0.3))
 
 
 @pytest.mark.parametrize("hybrid, smoothing, message", [

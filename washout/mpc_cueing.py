@@ -63,7 +63,11 @@ rate weights. Constraints at each step k of the horizon:
   :data:`LEG_BACKOFF_M` for the linearisation error;
 - leg speeds |J(q̄_k) q̇_k| ≤ v_rated;
 - tilt rate |φ̇_k|, |θ̇_k| ≤ the tilt-rate limit; acceleration bounds; jerk
-  bounds (from zero to the acceleration bound in one solve period).
+  bounds (from zero to the acceleration bound in one solve period);
+- optionally (``envelope``), the pose inside a 6-D hyperellipsoid, Σ((q − c)/a)² ≤ 1
+  (:class:`washout.envelope.MotionEnvelope`, paper Table 2's form), linearised along
+  the same nominal poses and tightened by :data:`ENVELOPE_BACKOFF`: the design holds
+  the MPC to an envelope its base is sized for (:mod:`models.mpc_envelope`).
 
 The geometry is not known here: the caller injects ``legs`` (poses (N, 6) →
 leg lengths (N, 6) and Jacobian ∂L/∂q (N, 6, 6)) and its :class:`LegLimits`
@@ -103,6 +107,7 @@ import numpy as np
 
 from pilot.validation import InputError, require_array, require_positive
 from washout.classical_washout import WashoutInputError
+from washout.envelope import MotionEnvelope
 from washout.mpc_models import (
     FEEDFORWARD_OUTPUTS,
     SIMULATOR_OUTPUTS,
@@ -116,6 +121,7 @@ from washout.simulator_trajectory import GRAVITY_M_S2, SimulatorTrajectory
 from washout.washout_parameters import WashoutParameters
 
 __all__ = [
+    "ENVELOPE_BACKOFF",
     "SOLVER_NOTE",
     "LegLimits",
     "LegModel",
@@ -137,6 +143,12 @@ SOLVER_NOTE = (
 #: The leg-length bounds are tightened by this much [m]: the IK is linearised along the
 #: previous plan and the pose moves between prediction steps, both second-order effects.
 LEG_BACKOFF_M = 5.0e-4
+#: The envelope constraint Σ((q − c)/a)² ≤ 1 is tightened by this much [-] (about 1 % of
+#: the radius): its linearisation underestimates the convex Σ((q − c)/a)² by the square
+#: of the step from the nominal pose.
+ENVELOPE_BACKOFF = 0.02
+#: Lower bound of the one-sided envelope rows (never active).
+_NO_LOWER = -1.0e6
 #: Pole [rad/s] of the fallback's return of the pose to neutral.
 FALLBACK_OMEGA_RAD_S = 0.5
 #: Double pole [rad/s] of the fallback's braking of the rate and acceleration.
@@ -254,6 +266,9 @@ class MpcCueing:
     feedforward : WashoutParameters, optional
         The classical set whose rotational channel is fed forward; required
         when, and only when, ``params.rotation_feedforward`` (module docstring).
+    envelope : MotionEnvelope, optional
+        A hyperellipsoid the whole pose (with the feed-forward) must stay in
+        (module docstring); default none, the legs alone limit the pose.
 
     Notes
     -----
@@ -275,7 +290,8 @@ class MpcCueing:
                  leg_limits: LegLimits, head_offset_m=(0.0, 0.0, 0.0),
                  perception: PerceptionModel | None = None,
                  enforce_deadline: bool = False,
-                 feedforward: WashoutParameters | None = None) -> None:
+                 feedforward: WashoutParameters | None = None,
+                 envelope: MotionEnvelope | None = None) -> None:
         self.params = params
         self.dt_s = require_positive("dt_s", dt_s, error=WashoutInputError)
         ratio = params.solve_period_s / self.dt_s
@@ -310,6 +326,10 @@ class MpcCueing:
             system = rotation_feedforward_system(feedforward, self.perception, head)
             self._feedforward = (_discrete(system, self.dt_s), *_held_input_prediction(
                 *_discrete(system, params.solve_period_s), n))
+        if envelope is not None and not isinstance(envelope, MotionEnvelope):
+            raise MpcParameterError(
+                f"envelope must be a MotionEnvelope, not {type(envelope).__name__}")
+        self.envelope = envelope
         self._build_cost()
         self._tilt_rows = self._rows(12, (3, 4))
         self.reset()
@@ -388,14 +408,21 @@ class MpcCueing:
         tilt_free = free[self._tilt_rows]
         accel_rows = self._rows(18, range(6))
         accel_free = free[accel_rows]
-        a_matrix = np.vstack([a_len, a_vel, self._ou[self._tilt_rows], self._ou[accel_rows]])
-        lower = np.concatenate([lim.min_length_m + LEG_BACKOFF_M - offset_len,
-                                -lim.max_speed_m_s - offset_vel,
-                                -tilt - tilt_free, -self._accel_bounds - accel_free])
-        upper = np.concatenate([lim.max_length_m - LEG_BACKOFF_M - offset_len,
-                                lim.max_speed_m_s - offset_vel,
-                                tilt - tilt_free, self._accel_bounds - accel_free])
-        return gradient, a_matrix, lower, upper
+        rows = [a_len, a_vel, self._ou[self._tilt_rows], self._ou[accel_rows]]
+        lower = [lim.min_length_m + LEG_BACKOFF_M - offset_len, -lim.max_speed_m_s - offset_vel,
+                 -tilt - tilt_free, -self._accel_bounds - accel_free]
+        upper = [lim.max_length_m - LEG_BACKOFF_M - offset_len, lim.max_speed_m_s - offset_vel,
+                 tilt - tilt_free, self._accel_bounds - accel_free]
+        if self.envelope is not None:
+            # g(q) ≈ g(q̄) + ∇g(q̄)·(q − q̄) ≤ 1 − backoff, q − q̄ = Ou_pose (U − shifted).
+            axes = self.envelope.semi_axes_array
+            scaled = (nominal - self.envelope.center_array) / axes
+            slope = 2.0 * scaled / axes
+            rows.append(np.einsum("kj,kjm->km", slope, ou_pose.reshape(n, 6, 6 * n)))
+            lower.append(np.full(n, _NO_LOWER))
+            upper.append(1.0 - ENVELOPE_BACKOFF - np.sum(scaled**2, axis=1)
+                         + np.sum(slope * (nominal - pose0), axis=1))
+        return gradient, np.vstack(rows), np.concatenate(lower), np.concatenate(upper)
 
     def _solve(self, aircraft: np.ndarray) -> None:
         start = time.perf_counter()

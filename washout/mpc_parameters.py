@@ -30,6 +30,12 @@ The shipped set (``washout/data/mpc.json``) is our choice, documented in its
   −41° against +11° for the classical washout). The hybrid's rate weight (18)
   was set on the Wright Flyer flights so that every axis's perceived-cue
   correlation is at least the classical washout's.
+- **Envelope shape** (``envelope_shape``): when a design holds the MPC to an
+  envelope its base holds (:mod:`models.mpc_envelope`), the relative room of
+  each pose axis. The hybrid's (heave 0.5, pitch 2, yaw 0.3) was set on the
+  Wright Flyer design base: the rotation fed forward needs pitch room, and the
+  yaw and heave the MPC uses freely buy little of the cue (with equal shares the
+  pitch-rate correlation fell to 0.838, below the classical washout's 0.852).
 - **Limits**: the tilt rate (roll and pitch rate of the platform), the
   translational and angular acceleration bounds of the inputs. The leg
   lengths and speeds come from the base (:class:`washout.mpc_cueing.LegLimits`).
@@ -113,6 +119,11 @@ class MpcParameters:
         translation and tilt on top of it (the cueing then needs that classical
         set); the weights, the tilt-rate limit and the acceleration bounds then
         apply to the optimised part, the leg limits to the whole pose.
+    envelope_shape : tuple of 6 float
+        Relative room of each pose axis (x, y, z, φ, θ, ψ), each > 0, in the
+        envelope a design holds the MPC to (:func:`models.mpc_envelope.fit_mpc_to_base`):
+        semi-axis i is max(classical_i, s·shape_i·free_i), with s the largest
+        scale the base holds.
     """
 
     name: str
@@ -131,6 +142,7 @@ class MpcParameters:
     max_acceleration_m_s2: float = 6.0
     max_angular_acceleration_rad_s2: float = 5.0
     rotation_feedforward: bool = False
+    envelope_shape: tuple[float, float, float, float, float, float] = (1.0,) * 6
 
     def __post_init__(self) -> None:
         error = MpcParameterError
@@ -156,6 +168,11 @@ class MpcParameters:
         if not isinstance(self.rotation_feedforward, bool):
             raise error(f"rotation_feedforward must be true or false "
                         f"(got {self.rotation_feedforward!r})")
+        if len(self.envelope_shape) != 6:
+            raise error(f"envelope_shape must have 6 entries (x, y, z, phi, theta, psi), "
+                        f"got {len(self.envelope_shape)}")
+        for i, value in enumerate(self.envelope_shape):
+            require_positive(f"envelope_shape[{i}]", value, error)
 
     @property
     def horizon_s(self) -> float:

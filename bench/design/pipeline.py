@@ -12,7 +12,8 @@ Stages, in the order of Fig. 1, each calling the stage library that owns it:
    ``codesign``: Fig. 1's loop, washout tuned on the base → envelope → geometry
    → washout re-tuned on the new base … (:func:`models.codesign.co_design`);
 4. ``trajectories``: the flight files through the co-designed washout, or the MPC
-   (``washout.algorithm``; scale 1.0), and the MPC against that washout;
+   (``washout.algorithm``; scale 1.0; the MPC held to an envelope the base holds:
+   :mod:`models.mpc_envelope`), and the MPC against that washout;
 5. ``envelope``: the hyperellipsoid of the trajectories (Table 2, Fig. 12);
 6. ``hexapod``: the co-designed base on that envelope (k, Fig. 13);
    ``baseline_fit``: CW2 fitted to the same base, against the co-designed set;
@@ -83,9 +84,9 @@ from bench.design.stage import (
     simulator_trajectories,
 )
 from bench.design.verdict import design_verdict
-from models.cueing_comparison import CueingRun, compare_cueing
+from models.cueing_comparison import compare_cueing
 from models.geometry import BASELINE_PATH, load_geometry, save_geometry
-from models.leg_constraints import mpc_cueing
+from models.mpc_envelope import fit_mpc_to_base
 from models.optimisation import optimise_geometry
 from models.workspace import workspace_objective
 from models.workspace_plot import plot_rotation_slices, plot_translation_workspace
@@ -103,8 +104,7 @@ from pilot.validation import InputError
 from washout.envelope import DATA_DIR as ENVELOPE_DATA_DIR
 from washout.envelope import fit_envelope, load_envelope
 from washout.envelope_plot import plot_envelope_pairs
-from washout.flight_trajectory import cued_trajectory, trajectory_from_flight
-from washout.mpc_cueing import MpcStatistics
+from washout.flight_trajectory import trajectory_from_flight
 from washout.omct import run_omct
 from washout.omct_plot import plot_omct
 from washout.washout_parameters import load_washout_parameters, save_washout_parameters
@@ -263,10 +263,12 @@ def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any
     """Stage 4: the flight files through the cueing that drives the bench, at scale 1.0.
 
     ``washout.algorithm = "classical"``: the co-designed washout. ``"mpc"``: the MPC
-    (:func:`models.leg_constraints.mpc_cueing`) on the co-designed base, from neutral,
-    with the co-designed washout's rotation fed forward if its set asks for it; the
-    report then holds ``cueing_comparison`` (:func:`models.cueing_comparison.compare_cueing`,
-    the MPC against the co-designed washout on the same base and flights).
+    on the co-designed base, from neutral, with the co-designed washout's rotation fed
+    forward if its set asks for it, and held to a design envelope the base holds where
+    its own envelope does not fit (:func:`models.mpc_envelope.fit_mpc_to_base`, saved as
+    ``mpc_envelope.json``); the report then holds ``mpc_envelope`` and
+    ``cueing_comparison`` (:func:`models.cueing_comparison.compare_cueing`, the MPC
+    against the co-designed washout on the same base and flights).
     """
     flights = context.upstream["flights"]
     codesign = context.upstream["codesign"]
@@ -274,30 +276,33 @@ def _trajectories_stage(context: StageContext, directory: Path) -> dict[str, Any
     records = [read_flight_file(flights.path(flight["file"])) for flight in flights.data["flights"]]
     names = [flight["maneuver"] for flight in flights.data["flights"]]
     mpc = context.config.washout.mpc if context.config.washout.algorithm == "mpc" else None
-    if mpc is not None:
+    if mpc is None:
+        bar = context.progress_bar("simulator trajectories", len(records))
+        trajectories = []
+        for name, record in zip(names, records, strict=True):
+            trajectories.append(trajectory_from_flight(record, params))
+            bar.advance(name)
+    else:
         base = load_geometry(codesign.path("geometry.json"))
-        cueing = mpc_cueing(base, mpc, round(1.0 / records[0].sample_rate_hz, 9),
-                            feedforward=params if mpc.rotation_feedforward else None)
-        run = CueingRun(cueing, [], MpcStatistics())
-    bar = context.progress_bar("simulator trajectories", len(records))
+        fit = fit_mpc_to_base(base, mpc, records, params, progress=context.progress)
+        trajectories = fit.run.trajectories
+        if fit.envelope is not None:
+            fit.envelope.save(directory / "mpc_envelope.json")
     rows = []
-    for name, record in zip(names, records, strict=True):
-        if mpc is None:
-            trajectory = trajectory_from_flight(record, params)
-        else:
-            trajectory = cued_trajectory(record, cueing)
-            run.trajectories.append(trajectory)
-            run.statistics.extend(cueing.statistics)
+    for name, trajectory in zip(names, trajectories, strict=True):
         trajectory.to_csv(directory / f"{name}.csv")
         peak = np.max(np.abs(trajectory.pose), axis=0)
         rows.append({"maneuver": name, "file": f"{name}.csv",
                      "samples": len(trajectory), "peak_pose": peak.tolist()})
-        bar.advance(name)
     if mpc is None:
         return {"detail": f"{len(rows)} trajectories", "trajectories": rows}
-    comparison = compare_cueing(base, records, params, mpc, names=names, omct=True, mpc_run=run)
-    return {"detail": f"{len(rows)} MPC trajectories", "trajectories": rows,
-            "mpc": run.statistics.summary(), "report": {"cueing_comparison": comparison}}
+    comparison = compare_cueing(base, records, params, mpc, names=names, omct=True,
+                                mpc_run=fit.run)
+    held = "held to the base's envelope" if fit.envelope is not None else "free"
+    return {"detail": f"{len(rows)} MPC trajectories, {held} (k {fit.objective:.3f})",
+            "trajectories": rows, "mpc": fit.run.statistics.summary(),
+            "mpc_envelope": "mpc_envelope.json" if fit.envelope is not None else None,
+            "report": {"cueing_comparison": comparison, "mpc_envelope": fit.summary()}}
 
 
 def _envelope_stage(context: StageContext, directory: Path) -> dict[str, Any]:

@@ -41,7 +41,9 @@ whose layout is:
     ``margin``, ``pose`` (keyed by DOF, SI), ``trajectory``, ``time_s``}
 ``cueing_comparison``
     with ``washout.algorithm = "mpc"``: :func:`models.cueing_comparison.compare_cueing`
-    (a classical-vs-MPC table, :mod:`bench.design.report_cueing`; absent: not shown)
+    (a classical-vs-MPC table, :mod:`bench.design.report_cueing`; absent: not shown),
+    and ``mpc_envelope`` (:func:`models.mpc_envelope.fit_mpc_to_base`: its rounds and the
+    design envelope the MPC was held to)
 ``verification``, ``faults``
     lists of rows; a row's ``rrd`` is a path relative to the output directory
 ``figures``
@@ -65,7 +67,7 @@ from bench.design.report_codesign import (
     finding,
     tradeoff_table,
 )
-from bench.design.report_cueing import cueing_rows
+from bench.design.report_cueing import cueing_rows, mpc_envelope_rows
 from bench.design.report_fault_matrix import fault_counts, fault_matrix
 from bench.design.report_plot import plot_check_margins
 from bench.design.verdict import RAN, describe, design_verdict, format_value
@@ -453,10 +455,19 @@ def _weights_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return _table(header, body)
 
 
-def _cueing(comparison: Mapping[str, Any]) -> str:
+def _cueing(comparison: Mapping[str, Any], held: Mapping[str, Any] | None) -> str:
     rows = [[_cell(label), _cell(classical), _cell(mpc)]
             for label, classical, mpc in cueing_rows(comparison)]
-    return _table(["quantity", "classical", "MPC"], rows)
+    parts = [_table(["quantity", "classical", "MPC"], rows)]
+    if held:
+        rounds, axes = mpc_envelope_rows(held)
+        parts += ["<h3>The MPC held to an envelope the base holds</h3>",
+                  _table(["round", "scale s", "target k", "k", "fallbacks"],
+                         [[_cell(v) for v in row] for row in rounds])]
+        if axes:
+            parts.append(_table(["design envelope", "semi-axis"],
+                                [[_cell(v) for v in row] for row in axes]))
+    return "".join(parts)
 
 
 def _feedback(feedback: Mapping[str, Any]) -> str:
@@ -531,7 +542,7 @@ def _render_html(results: Mapping[str, Any], verdict: Mapping[str, Any],
         ),
         _section("Fig. 12: simulator trajectories", _figures(by_group.get("envelope", []))),
         *([_section("Cueing: the MPC against the co-designed washout, same base and flights",
-                    _cueing(results["cueing_comparison"]))]
+                    _cueing(results["cueing_comparison"], results.get("mpc_envelope")))]
           if results.get("cueing_comparison") else []),
         _section(
             "Fig. 13: hexapod optimisation",

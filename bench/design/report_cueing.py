@@ -8,10 +8,13 @@ base by both algorithms) and gives the rows of a classical-vs-MPC table;
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
-__all__ = ["cueing_rows"]
+from washout.pose import POSE_DOFS
+
+__all__ = ["cueing_rows", "mpc_envelope_rows"]
 
 _AXES = ("f_x", "f_y", "f_z", "p", "q", "r")
 
@@ -55,3 +58,24 @@ def cueing_rows(comparison: Mapping[str, Any]) -> list[tuple[str, Any, Any]]:
         row("solve time, p99 [ms]", "solve_ms", "p99"),
         ("total perception error reduction", None, comparison.get("total_error_reduction")),
     ]
+
+
+def mpc_envelope_rows(held: Mapping[str, Any]) -> tuple[list[list[Any]], list[list[Any]]]:
+    """The MPC held to its base's envelope (:meth:`models.mpc_envelope.MpcEnvelopeFit.summary`):
+    rows ``(round, scale s, target k, k, fallbacks)``, and ``(axis, semi-axis)`` rows of the
+    design envelope (mm, deg; empty when the MPC ran free).
+
+    Examples
+    --------
+    >>> rounds, axes = mpc_envelope_rows({"rounds": [{"scale": None, "target": None,
+    ...     "objective": 1.2, "fallbacks": 0}], "envelope": None})
+    >>> rounds, axes
+    ([['free', None, None, 1.2, 0]], [])
+    """
+    rounds = [["free" if i == 0 else f"held {i}", r.get("scale"), r.get("target"),
+               r.get("objective"), r.get("fallbacks")]
+              for i, r in enumerate(held.get("rounds", []))]
+    axes = _path(held, "envelope", "semi_axes") or {}
+    rows = [[f"{dof} [mm]", 1e3 * axes[dof]] if i < 3 else [f"{dof} [deg]", math.degrees(axes[dof])]
+            for i, dof in enumerate(POSE_DOFS) if dof in axes]
+    return rounds, rows
