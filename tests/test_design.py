@@ -163,8 +163,8 @@ def test_second_aircraft_runs_end_to_end(tmp_path):
 
 def test_mpc_design_runs_end_to_end_with_the_comparison_and_its_checks(tmp_path):
     """``washout.algorithm = "mpc"``: the MPC cues the flights, the comparison and its
-    checks are in the results, and the feedback step (which re-tunes the classical
-    washout) is not available, so its stage check fails rather than passing silently."""
+    checks are in the results, and the feedback step measures the chain through the MPC
+    (not re-tuned) and checks the pilot with it."""
     config = quick_config(load_design_config(), ("straight_turbulence",))
     mapping = parameters_to_mapping(config)
     mapping["washout"]["algorithm"] = "mpc"
@@ -174,18 +174,24 @@ def test_mpc_design_runs_end_to_end_with_the_comparison_and_its_checks(tmp_path)
                    "--quiet"])
     results = json.loads((tmp_path / "out" / "results.json").read_text())
     statuses = {row["name"]: row["status"] for row in results["stages"]}
-    assert statuses == {**dict.fromkeys(STAGES, "computed"), "feedback": "not available"}
+    assert statuses == dict.fromkeys(STAGES, "computed")
     assert status == (0 if results["verdict"]["passed"] else 1)
-    assert not results["verdict"]["passed"] and "stage.feedback" in results["verdict"]["failed"]
+    feedback = results["feedback"]
+    assert feedback["algorithm"] == "mpc" and feedback["iterations_run"] == 1
+    assert feedback["iterations"][0]["mpc"] == config.washout.mpc.name
+    assert feedback["holds"] == all(row["holds"] for row in feedback["iterations"][0]["rows"])
     comparison = results["cueing_comparison"]
     classical, mpc = (comparison["algorithms"][k] for k in ("classical", "mpc"))
     assert mpc["params"] == config.washout.mpc.name
     reduction = 1.0 - mpc["perception_error_total"] / classical["perception_error_total"]
     assert math.isclose(comparison["total_error_reduction"], reduction, rel_tol=1e-12)
     checks = {c["name"]: c for c in results["verdict"]["checks"]}
+    assert checks["feedback.holds"]["passed"] == feedback["holds"]
+    assert "stage.feedback" not in results["verdict"]["failed"]
     assert math.isclose(checks["cueing.error_reduction"]["value"], reduction, rel_tol=1e-12)
     assert checks["cueing.fallbacks"]["value"] == mpc["fallbacks"]
     assert checks["cueing.correlation"]["passed"] == all(
         comparison["correlation_at_least_classical"].values())
-    assert "Cueing: the MPC against the co-designed washout" in (
-        tmp_path / "out" / "index.html").read_text()
+    page = (tmp_path / "out" / "index.html").read_text()
+    assert "Cueing: the MPC against the co-designed washout" in page
+    assert "Feedback step: measured motion system in the pilot loop" in page

@@ -13,7 +13,8 @@ Fig. 1's loop (the stage protocol of :mod:`bench.design.stage`):
 * ``loads``: the envelope sweep (:func:`bench.envelope_sweep.sweep_envelope`),
   the peak load in every member against its design load;
 * ``feedback``: Fig. 1's feedback step, the whole-chain OMCT measured on the bench
-  back in the pilot loop (:func:`bench.design.feedback.iterate_feedback`).
+  back in the pilot loop (:func:`bench.design.feedback.iterate_feedback`; with the MPC
+  driving the bench, :func:`bench.design.feedback.mpc_feedback`).
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ from typing import Any
 from bench.campaign import run_campaign
 from bench.chain_omct_plot import plot_chain_omct
 from bench.design.config import DesignConfig
-from bench.design.feedback import iterate_feedback
-from bench.design.stage import StageContext, StageUnavailable, figure, simulator_trajectories
+from bench.design.feedback import iterate_feedback, mpc_feedback
+from bench.design.stage import StageContext, figure, simulator_trajectories
 from bench.envelope_sweep import QUICK_SWEEP, SweepSettings, sweep_envelope
 from bench.fault_phases import scenario_matrix
 from bench.fault_scenario import CampaignSettings
@@ -35,12 +36,21 @@ from bench.motion_response import measure_motion_response
 from bench.safety import followable_scale
 from bench.verify import verify_trajectory
 from models.geometry import HexapodGeometry, load_geometry
+from models.leg_constraints import mpc_cueing
 from pilot.parameter_files import parameters_to_mapping
 from pilot.tasks import TASKS
 from washout.cue_fidelity import cue_correlation
 from washout.envelope import load_envelope
+from washout.mpc_cueing import MpcCueing
 from washout.simulator_trajectory import SimulatorTrajectory
-from washout.washout_parameters import load_washout_parameters, save_washout_parameters
+from washout.washout_parameters import (
+    WashoutParameters,
+    load_washout_parameters,
+    save_washout_parameters,
+)
+
+#: Sample period of the MPC in the feedback step [s]: the flights' (the design's 100 Hz).
+MPC_DT_S = 0.01
 
 __all__ = ["fault_inputs", "faults_stage", "feedback_stage", "loads_inputs", "loads_stage",
            "verification_inputs", "verification_stage"]
@@ -202,30 +212,50 @@ def loads_stage(context: StageContext, directory: Path) -> dict[str, Any]:
     return {"detail": detail, "report": {"loads": report}}
 
 
+def _mpc(context: StageContext, washout: WashoutParameters) -> MpcCueing:
+    """The MPC that drove the bench, built as the trajectories stage builds it: on the
+    co-designed base, with its rotation feed-forward and its pose envelope if it had one."""
+    mpc = context.config.washout.mpc
+    trajectories = context.upstream["trajectories"]
+    envelope = trajectories.data.get("mpc_envelope")
+    options = {"envelope": load_envelope(trajectories.path(envelope))} if envelope else {}
+    return mpc_cueing(load_geometry(context.upstream["codesign"].path("geometry.json")), mpc,
+                      MPC_DT_S, feedforward=washout if mpc.rotation_feedforward else None,
+                      **options)
+
+
 def feedback_stage(context: StageContext, directory: Path) -> dict[str, Any]:
     """Stage 8, Fig. 1's feedback: the whole-chain OMCT measured on the bench, back in the
-    pilot loop (:func:`bench.design.feedback.iterate_feedback`); one OMCT plot per iteration.
+    pilot loop; one OMCT plot per iteration.
 
-    It re-tunes the classical washout, so with ``washout.algorithm = "mpc"`` (the bench
-    driven by the MPC) it is not run: :class:`StageUnavailable`, and the verdict fails
-    ``stage.feedback``."""
+    The classical washout: :func:`bench.design.feedback.iterate_feedback` (re-tuning the
+    washout where the pilot's behaviour does not hold). With ``washout.algorithm = "mpc"``:
+    :func:`bench.design.feedback.mpc_feedback`, the chain through the MPC that drove the
+    bench (:func:`_mpc`), checked against the same reference pilots; not re-tuned.
+    """
     config = context.config
-    if config.washout.algorithm == "mpc":
-        raise StageUnavailable("the feedback step re-tunes the classical washout; with the "
-                               "MPC it is not run")
     final = load_washout_parameters(context.upstream["codesign"].path("washout.json"))
     washouts = dict.fromkeys(TASKS, final)  # the co-designed set serves both tasks
-    washouts, report = iterate_feedback(
-        config.aircraft, _geometry(context), washouts, config.washout.simulation_delay_s,
-        config.bench, config.feedback, progress=context.progress)
+    mpc = config.washout.algorithm == "mpc"
+    if mpc:
+        report = mpc_feedback(config.aircraft, _geometry(context), _mpc(context, final),
+                              washouts, config.washout.simulation_delay_s, config.bench,
+                              config.feedback, progress=context.progress)
+    else:
+        washouts, report = iterate_feedback(
+            config.aircraft, _geometry(context), washouts, config.washout.simulation_delay_s,
+            config.bench, config.feedback, progress=context.progress)
     figures = []
     for iteration, record in enumerate(report["iterations"]):
         name = f"omct_chain_{iteration}.png"
+        algorithm = (f"the MPC '{record['mpc']}'" if mpc
+                     else f"'{record['washout']['maneuver']}'")
         plot_chain_omct(record["omct"], directory / name,
-                        f"OMCT of '{record['washout']['maneuver']}': washout alone and on the "
-                        "optimised bench")
+                        f"OMCT of {algorithm}: alone and on the optimised bench")
         figures.append(figure("omct", f"OMCT, whole chain (iteration {iteration})", name,
-                              "Dashed: washout alone; solid: measured on the MuJoCo bench."))
-    for task, params in washouts.items():
-        save_washout_parameters(params, directory / f"washout_final_{task}.json")
+                              f"Dashed: {'the MPC' if mpc else 'washout'} alone; solid: "
+                              "measured on the MuJoCo bench."))
+    if not mpc:
+        for task, params in washouts.items():
+            save_washout_parameters(params, directory / f"washout_final_{task}.json")
     return {"detail": report["verdict"], "report": {"feedback": report}, "figures": figures}

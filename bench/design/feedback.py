@@ -19,6 +19,10 @@ fixed: a bounded Nelder–Mead (``scipy.optimize``) in log-parameters started
 from the current set, i.e. a local refinement of the washout stage's optimum
 (from the best point of a coarse grid over the box when the current set's loop
 is unstable).
+
+With the model-predictive cueing driving the bench (:func:`mpc_feedback`), the
+chain measured is the MPC's, and its measured response takes the tuned washout's
+place in the same check; the MPC is not re-tuned.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from bench.chain_omct import chain_omct
+from bench.chain_omct import chain_omct, filter_omct
 from bench.design.config import BenchSettings, FeedbackSettings
 from bench.measured_cueing import MeasuredCueing
 from models.geometry import HexapodGeometry
@@ -40,11 +44,13 @@ from pilot.aircraft import Aircraft
 from pilot.loop import evaluate_loop
 from pilot.pilot_model import PilotParameterError, PilotWeights
 from pilot.tasks import AXES, TASKS
+from washout.mpc_cueing import MpcCueing
+from washout.omct import gain_phase
 from washout.washout_parameters import WashoutParameters, axis_values, with_axis_values
 from washout.washout_tuning import DEFAULT_FREE, TUNABLE_BOUNDS, washout_cueing
 
-__all__ = ["METRICS", "check_pilot_behaviour", "iterate_feedback", "reference_pilots",
-           "refine_washout"]
+__all__ = ["METRICS", "check_pilot_behaviour", "iterate_feedback", "mpc_feedback",
+           "reference_pilots", "refine_washout"]
 
 #: Loop metrics compared in the check.
 METRICS = ("crossover_rad_s", "phase_margin_deg", "std_error_deg", "cost", "closed_loop_stable")
@@ -170,6 +176,33 @@ def _response(data: Mapping[str, Any]) -> np.ndarray:
     return np.asarray(data["gain"]) * np.exp(1j * np.radians(data["phase_deg"]))
 
 
+def _motion(base_set: WashoutParameters, simulation_delay_s: float, omct: Mapping[str, Any],
+            filter_alone: Mapping[str, Any]) -> MeasuredCueing:
+    """The measured motion system behind ``base_set``'s cueing model: M = chain / filter."""
+    return MeasuredCueing.from_omct(
+        washout_cueing(base_set, "maneuver", simulation_delay_s),
+        np.asarray(omct["frequencies_rad_s"]),
+        {_TEST_AXES[t]: _response(d["chain"]) for t, d in omct["tests"].items()},
+        {_TEST_AXES[t]: _response(filter_alone[t]["filter"]) for t in omct["tests"]},
+    )
+
+
+def _report(iterations: list[dict[str, Any]], settings: FeedbackSettings) -> dict[str, Any]:
+    """The feedback report: the last iteration's verdict, the tolerances, the iterations."""
+    holds = iterations[-1]["holds"]
+    failing = [f"{r['axis']} {r['task']}" for r in iterations[-1]["rows"] if not r["holds"]]
+    verdict = ("the pilot's behaviour holds with the measured motion system" if holds else
+               f"does not hold in {', '.join(failing)} after {len(iterations)} iteration(s)")
+    return {
+        "holds": holds,
+        "iterations_run": len(iterations),
+        "verdict": verdict,
+        "phase_margin_tolerance_deg": settings.phase_margin_tolerance_deg,
+        "crossover_tolerance": settings.crossover_tolerance,
+        "iterations": iterations,
+    }
+
+
 def iterate_feedback(
     aircraft: Aircraft,
     geometry: HexapodGeometry,
@@ -214,12 +247,7 @@ def iterate_feedback(
             geometry, run_set, bench.omct_frequencies_rad_s,
             amplitude_rad=math.radians(bench.omct_amplitude_deg), progress=progress,
         )
-        motion = MeasuredCueing.from_omct(
-            washout_cueing(run_set, "maneuver", simulation_delay_s),
-            np.asarray(omct["frequencies_rad_s"]),
-            {_TEST_AXES[t]: _response(d["chain"]) for t, d in omct["tests"].items()},
-            {_TEST_AXES[t]: _response(d["filter"]) for t, d in omct["tests"].items()},
-        )
+        motion = _motion(run_set, simulation_delay_s, omct, omct["tests"])
         rows = check_pilot_behaviour(aircraft, reference, washouts, motion, simulation_delay_s,
                                      settings)
         holds = all(row["holds"] for row in rows)
@@ -246,15 +274,86 @@ def iterate_feedback(
                    for r in refinements):
             record["note"] = "no washout refinement improved the loop; iterations stop"
             break
-    holds = iterations[-1]["holds"]
-    failing = [f"{r['axis']} {r['task']}" for r in iterations[-1]["rows"] if not r["holds"]]
-    verdict = ("the pilot's behaviour holds with the measured motion system" if holds else
-               f"does not hold in {', '.join(failing)} after {len(iterations)} iteration(s)")
-    return washouts, {
-        "holds": holds,
-        "iterations_run": len(iterations),
-        "verdict": verdict,
-        "phase_margin_tolerance_deg": settings.phase_margin_tolerance_deg,
-        "crossover_tolerance": settings.crossover_tolerance,
-        "iterations": iterations,
-    }
+    return washouts, _report(iterations, settings)
+
+
+def mpc_feedback(
+    aircraft: Aircraft,
+    geometry: HexapodGeometry,
+    cueing: MpcCueing,
+    washouts: Mapping[str, WashoutParameters],
+    simulation_delay_s: float,
+    bench: BenchSettings,
+    settings: FeedbackSettings,
+    *,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Fig. 1's feedback step with the model-predictive cueing driving the bench.
+
+    The whole chain is measured through the MPC (:func:`bench.chain_omct.chain_omct`:
+    MPC → IK → servos → platform, H_mpc(jω_k)) and the co-designed washout alone
+    with the same sines and fit (:func:`bench.chain_omct.filter_omct`, H_w(jω_k)).
+    The motion system in the pilot loop is the :class:`MeasuredCueing`
+    M = H_mpc / H_w behind each task's cueing model of the washout A(jω), as in
+    :func:`iterate_feedback` with the MPC's chain in place of the washout's: the
+    MPC's measured response, bench included, substitutes for the tuned washout's.
+    At the measured frequencies the loop sees A·H_mpc/H_w, which is H_mpc where the
+    model is the washout's OMCT response, A ≈ H_w: pitch, and roll in the disturbance
+    task. The coordinated maneuver task's roll model has no tilt coordination while
+    the OMCT's roll test has (the aircraft's lateral g·sin φ), so there the loop sees
+    the MPC's measured change relative to the washout applied to that model; the
+    record's ``model_to_filter`` gives A/H_w per task and axis.
+
+    The reference pilots are those of the classical check (:func:`reference_pilots`:
+    the co-designed washout, a perfect motion system), so the check
+    (:func:`check_pilot_behaviour`) asks whether the pilot adapted to the tuned
+    washout still holds the loop with the MPC on the bench. The MPC is not
+    re-tuned: one iteration.
+
+    Parameters
+    ----------
+    cueing : MpcCueing
+        The MPC that drives the bench (its sample period sets the OMCT's).
+    washouts : mapping
+        Task → the tuned (co-designed) washout set: the reference and the base
+        model A(jω).
+    bench : BenchSettings
+        The OMCT frequencies [rad/s] and amplitude [deg] of the chain measurement.
+
+    Returns
+    -------
+    dict
+        The keys of :func:`iterate_feedback`'s report (``iterations`` with one record:
+        ``holds``, ``rows``, ``omct`` (``filter`` = the MPC alone), ``washout`` names,
+        ``mpc`` (its set's name), ``washout_filter`` (the washout alone, H_w) and
+        ``model_to_filter`` (task → axis → A/H_w {``gain``, ``phase_deg``})), and
+        ``"algorithm": "mpc"``.
+
+    Examples
+    --------
+    >>> from models.leg_constraints import mpc_cueing  # doctest: +SKIP
+    >>> mpc = mpc_cueing(geometry, mpc_set, 0.01, feedforward=washout)  # doctest: +SKIP
+    >>> mpc_feedback(aircraft, geometry, mpc, {"maneuver": washout, "turbulence": washout},
+    ...              0.0, BenchSettings(), FeedbackSettings())["holds"]  # doctest: +SKIP
+    """
+    reference = reference_pilots(aircraft, washouts, simulation_delay_s)
+    run_set = washouts["maneuver"]
+    amplitude = math.radians(bench.omct_amplitude_deg)
+    omct = chain_omct(geometry, cueing, bench.omct_frequencies_rad_s, amplitude_rad=amplitude,
+                      progress=progress)
+    alone = filter_omct(run_set, bench.omct_frequencies_rad_s, tests=tuple(omct["tests"]),
+                        amplitude_rad=amplitude, washout_dt_s=cueing.dt_s)
+    motion = _motion(run_set, simulation_delay_s, omct, alone["tests"])
+    rows = check_pilot_behaviour(aircraft, reference, washouts, motion, simulation_delay_s,
+                                 settings)
+    omega = np.asarray(omct["frequencies_rad_s"])
+    model_to_filter = {
+        task: {_TEST_AXES[t]: gain_phase(
+            washout_cueing(washouts[task], task, simulation_delay_s).attitude_response(
+                _TEST_AXES[t], omega) / _response(d["filter"]))
+            for t, d in alone["tests"].items()}
+        for task in TASKS}
+    record = {"holds": all(row["holds"] for row in rows), "rows": rows, "omct": omct,
+              "washout": {t: p.name for t, p in washouts.items()}, "mpc": cueing.params.name,
+              "washout_filter": alone["tests"], "model_to_filter": model_to_filter}
+    return {**_report([record], settings), "algorithm": "mpc"}

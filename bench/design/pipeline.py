@@ -390,7 +390,7 @@ STAGES: tuple[Stage, ...] = (
           verification_stage),
     Stage("faults", ("hexapod", "trajectories"), fault_inputs, faults_stage),
     Stage("loads", ("envelope", "hexapod"), loads_inputs, loads_stage),
-    Stage("feedback", ("codesign", "hexapod"),
+    Stage("feedback", ("codesign", "hexapod", "trajectories"),
           sections("aircraft", "washout", "bench", "feedback"), feedback_stage),
 )
 STAGE_NAMES: tuple[str, ...] = tuple(stage.name for stage in STAGES)

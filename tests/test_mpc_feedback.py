@@ -1,0 +1,144 @@
+"""Fig. 1's feedback step through the MPC: the chain OMCT of a streaming cueing, the check."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from bench.chain_omct import chain_omct, filter_omct
+from bench.design.config import BenchSettings, FeedbackSettings
+from bench.design.feedback import mpc_feedback
+from bench.measured_cueing import MeasuredCueing
+from models.geometry import load_geometry
+from models.leg_constraints import mpc_cueing
+from pilot.aircraft import load_aircraft
+from pilot.loop import evaluate_loop
+from pilot.pilot_model import PilotWeights
+from pilot.tasks import AXES, TASKS
+from washout.classical_washout import ClassicalWashout
+from washout.mpc_parameters import MPC_HYBRID_PATH, load_mpc_parameters
+from washout.omct import omct_signals
+from washout.washout_parameters import CommandSmoothing, load_washout_parameters
+from washout.washout_tuning import washout_cueing
+
+DT = 0.01
+DELAY = 0.07
+#: CW2 with a command smoothing (the MPC's rotation feed-forward needs one).
+CLASSICAL = dataclasses.replace(load_washout_parameters(),
+                                command_smoothing=CommandSmoothing(60.0, 60.0, 60.0))
+BENCH = BenchSettings(omct_frequencies_rad_s=(1.0, 6.31))
+
+
+def _mpc(geometry):
+    return mpc_cueing(geometry, load_mpc_parameters(MPC_HYBRID_PATH), DT, feedforward=CLASSICAL)
+
+
+def _complex(entry, k):
+    return entry["gain"][k] * np.exp(1j * np.radians(entry["phase_deg"][k]))
+
+
+def test_a_classical_washout_object_gives_the_numbers_of_its_parameters():
+    geometry = load_geometry()
+    kwargs = {"tests": ("pitch-pitch",), "settle_s": 4.0}
+    by_params = chain_omct(geometry, CLASSICAL, [2.512], **kwargs)
+    by_object = chain_omct(geometry, ClassicalWashout(CLASSICAL, DT), [2.512], **kwargs)
+    for name, entry in by_params["tests"]["pitch-pitch"].items():
+        for key in ("gain", "phase_deg"):
+            assert_allclose(by_object["tests"]["pitch-pitch"][name][key], entry[key],
+                            rtol=1e-12)
+    # The filter-alone path is the chain's own.
+    alone = filter_omct(CLASSICAL, [2.512], **kwargs)["tests"]["pitch-pitch"]["filter"]
+    assert_allclose(alone["gain"], by_params["tests"]["pitch-pitch"]["filter"]["gain"],
+                    rtol=1e-12)
+    with pytest.raises(ValueError, match=r"washout_dt_s = 0.02 s differs from the cueing's "
+                                         r"sample period dt_s = 0.01 s"):
+        filter_omct(ClassicalWashout(CLASSICAL, DT), [1.0], washout_dt_s=0.02)
+    with pytest.raises(ValueError, match="has no sample period dt_s"):
+        filter_omct(object(), [1.0])
+
+
+def test_the_filter_entry_through_the_mpc_is_the_mpc_alone():
+    """Against a fresh MPC per frequency (no reliance on reset), its pitch fitted here by
+    least squares over the last two periods: within 1e-9 (the same arithmetic)."""
+    geometry = load_geometry()
+    frequencies = [1.0, 3.981]
+    result = chain_omct(geometry, _mpc(geometry), frequencies, tests=("pitch-pitch",),
+                        settle_s=4.0, amplitude_rad=math.radians(1.0))
+    for k, omega in enumerate(frequencies):
+        signals = omct_signals("pitch-pitch", omega, DT, math.radians(1.0), settle_s=4.0)
+        trajectory = _mpc(geometry).run(signals.specific_force_body, signals.angular_rate_body)
+        t = signals.t_s[signals.measure_from:]
+        basis = np.column_stack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t)])
+        out = np.linalg.lstsq(basis, trajectory.pose[signals.measure_from:, 4], rcond=None)[0]
+        ref = np.linalg.lstsq(basis, signals.reference[signals.measure_from:], rcond=None)[0]
+        expected = complex(*out[:2]) / complex(*ref[:2])
+        assert_allclose(_complex(result["tests"]["pitch-pitch"]["filter"], k), expected,
+                        rtol=1e-9)
+        # The bench follows the MPC's command at these frequencies: within 5 % and 5°.
+        chain = _complex(result["tests"]["pitch-pitch"]["chain"], k)
+        assert abs(chain / expected - 1.0) < 0.05 + math.radians(5.0)
+
+
+@pytest.fixture(scope="module")
+def report():
+    geometry = load_geometry()
+    washouts = dict.fromkeys(TASKS, CLASSICAL)
+    return mpc_feedback(load_aircraft("wright_flyer"), geometry, _mpc(geometry), washouts,
+                        DELAY, BENCH, FeedbackSettings())
+
+
+def test_the_mpc_feedback_report_has_the_classical_report_shape(report):
+    assert set(report) == {"holds", "iterations_run", "verdict", "phase_margin_tolerance_deg",
+                           "crossover_tolerance", "iterations", "algorithm"}
+    assert report["algorithm"] == "mpc" and report["iterations_run"] == 1
+    (record,) = report["iterations"]
+    assert {"holds", "rows", "omct", "washout", "mpc"} <= set(record)
+    assert record["mpc"] == load_mpc_parameters(MPC_HYBRID_PATH).name
+    assert {(r["axis"], r["task"]) for r in record["rows"]} == {(a, t) for a in AXES
+                                                                 for t in TASKS}
+    assert report["holds"] == record["holds"] == all(r["holds"] for r in record["rows"])
+    assert record["omct"]["frequencies_rad_s"] == list(BENCH.omct_frequencies_rad_s)
+
+
+def test_each_row_holds_by_the_tolerances_of_its_own_numbers(report):
+    settings = FeedbackSettings()
+    for row in report["iterations"][0]["rows"]:
+        holds = (row["bench_closed_loop_stable"]
+                 and abs(row["bench_phase_margin_deg"] - row["reference_phase_margin_deg"])
+                 <= settings.phase_margin_tolerance_deg
+                 and abs(row["bench_crossover_rad_s"] / row["reference_crossover_rad_s"] - 1.0)
+                 <= settings.crossover_tolerance)
+        assert row["holds"] == holds, row
+
+
+def test_the_loop_sees_the_measured_mpc_chain(report):
+    """Recomputed here: M = H_mpc / H_w behind the washout's model is the measured MPC
+    chain at the measured frequencies where the model is the washout's OMCT response
+    (pitch; roll in the disturbance task; CW2's A/H_w within 2 %), the record's
+    ``model_to_filter`` is A/H_w, and one row's bench loop is that motion system's."""
+    record = report["iterations"][0]
+    omega = np.asarray(record["omct"]["frequencies_rad_s"])
+    axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
+    chain = {axes[t]: np.array([_complex(d["chain"], k) for k in range(omega.size)])
+             for t, d in record["omct"]["tests"].items()}
+    alone = {axes[t]: np.array([_complex(d["filter"], k) for k in range(omega.size)])
+             for t, d in record["washout_filter"].items()}
+    motion = MeasuredCueing.from_omct(washout_cueing(CLASSICAL, "maneuver", DELAY), omega,
+                                      chain, alone)
+    for task, axis in (("maneuver", "pitch"), ("disturbance", "pitch"), ("disturbance", "roll")):
+        cueing = motion.with_base(washout_cueing(CLASSICAL, task, DELAY))
+        assert_allclose(cueing.attitude_response(axis, omega), chain[axis], rtol=0.02)
+    for task in TASKS:
+        for axis in ("pitch", "roll"):
+            ratio = washout_cueing(CLASSICAL, task, DELAY).attitude_response(axis, omega)
+            entry = record["model_to_filter"][task][axis]
+            assert_allclose([_complex(entry, k) for k in range(omega.size)],
+                            ratio / alone[axis], rtol=1e-9)
+    row = record["rows"][0]
+    cueing = motion.with_base(washout_cueing(CLASSICAL, row["task"], DELAY))
+    on_bench = evaluate_loop(load_aircraft("wright_flyer"), row["axis"], row["task"],
+                             PilotWeights(**row["weights"]), cueing=cueing)
+    assert_allclose(on_bench.crossover_rad_s, row["bench_crossover_rad_s"], rtol=1e-9)
+    assert_allclose(on_bench.phase_margin_deg, row["bench_phase_margin_deg"], rtol=1e-9)
