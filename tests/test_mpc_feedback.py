@@ -95,6 +95,13 @@ def test_the_mpc_feedback_report_has_the_classical_report_shape(report):
     assert report["algorithm"] == "mpc" and report["iterations_run"] == 1
     (record,) = report["iterations"]
     assert {"holds", "rows", "omct", "washout", "mpc"} <= set(record)
+    # Every OMCT run's solves are counted: 2 tests × 2 frequencies, each run's samples
+    # at the solve rate.
+    mpc = load_mpc_parameters(MPC_HYBRID_PATH)
+    samples = sum(omct_signals(t, w, DT, math.radians(1.0), settle_s=12.0).t_s.size
+                  for t in ("pitch-pitch", "roll-roll") for w in BENCH.omct_frequencies_rad_s)
+    per_solve = round(mpc.solve_period_s / DT)
+    assert record["mpc_statistics"]["solves"] == pytest.approx(samples / per_solve, abs=4)
     assert record["mpc"] == load_mpc_parameters(MPC_HYBRID_PATH).name
     assert {(r["axis"], r["task"]) for r in record["rows"]} == {(a, t) for a in AXES
                                                                  for t in TASKS}

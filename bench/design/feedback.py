@@ -44,7 +44,7 @@ from pilot.aircraft import Aircraft
 from pilot.loop import evaluate_loop
 from pilot.pilot_model import PilotParameterError, PilotWeights
 from pilot.tasks import AXES, TASKS
-from washout.mpc_cueing import MpcCueing
+from washout.mpc_cueing import MpcCueing, MpcStatistics
 from washout.omct import gain_phase
 from washout.washout_parameters import WashoutParameters, axis_values, with_axis_values
 from washout.washout_tuning import DEFAULT_FREE, TUNABLE_BOUNDS, washout_cueing
@@ -277,6 +277,26 @@ def iterate_feedback(
     return washouts, _report(iterations, settings)
 
 
+@dataclasses.dataclass
+class _CountedMpc:
+    """An MPC whose solve statistics add up over its runs (its ``reset`` clears its own)."""
+
+    mpc: MpcCueing
+    statistics: MpcStatistics = dataclasses.field(default_factory=MpcStatistics)
+
+    @property
+    def dt_s(self) -> float:
+        return self.mpc.dt_s
+
+    def reset(self) -> None:
+        self.mpc.reset()
+
+    def run(self, specific_force_body, angular_rate_body, t0_s: float = 0.0):
+        trajectory = self.mpc.run(specific_force_body, angular_rate_body, t0_s)
+        self.statistics.extend(self.mpc.statistics)
+        return trajectory
+
+
 def mpc_feedback(
     aircraft: Aircraft,
     geometry: HexapodGeometry,
@@ -326,8 +346,10 @@ def mpc_feedback(
         The keys of :func:`iterate_feedback`'s report (``iterations`` with one record:
         ``holds``, ``rows``, ``omct`` (``filter`` = the MPC alone), ``washout`` names,
         ``mpc`` (its set's name), ``washout_filter`` (the washout alone, H_w) and
-        ``model_to_filter`` (task → axis → A/H_w {``gain``, ``phase_deg``})), and
-        ``"algorithm": "mpc"``.
+        ``model_to_filter`` (task → axis → A/H_w {``gain``, ``phase_deg``}) and
+        ``mpc_statistics``, the MPC's solves over the OMCT runs
+        (:meth:`washout.mpc_cueing.MpcStatistics.summary`: a fallback's motion is
+        in the measured response)), and ``"algorithm": "mpc"``.
 
     Examples
     --------
@@ -339,7 +361,8 @@ def mpc_feedback(
     reference = reference_pilots(aircraft, washouts, simulation_delay_s)
     run_set = washouts["maneuver"]
     amplitude = math.radians(bench.omct_amplitude_deg)
-    omct = chain_omct(geometry, cueing, bench.omct_frequencies_rad_s, amplitude_rad=amplitude,
+    counted = _CountedMpc(cueing)
+    omct = chain_omct(geometry, counted, bench.omct_frequencies_rad_s, amplitude_rad=amplitude,
                       progress=progress)
     alone = filter_omct(run_set, bench.omct_frequencies_rad_s, tests=tuple(omct["tests"]),
                         amplitude_rad=amplitude, washout_dt_s=cueing.dt_s)
@@ -355,5 +378,6 @@ def mpc_feedback(
         for task in TASKS}
     record = {"holds": all(row["holds"] for row in rows), "rows": rows, "omct": omct,
               "washout": {t: p.name for t, p in washouts.items()}, "mpc": cueing.params.name,
-              "washout_filter": alone["tests"], "model_to_filter": model_to_filter}
+              "washout_filter": alone["tests"], "model_to_filter": model_to_filter,
+              "mpc_statistics": counted.statistics.summary()}
     return {**_report([record], settings), "algorithm": "mpc"}
