@@ -50,7 +50,7 @@ from washout.washout_parameters import (
 )
 
 #: Sample period of the MPC in the feedback step [s]: the flights' (the design's 100 Hz).
-MPC_DT_S = 0.01
+_MPC_DT_S = 0.01
 
 __all__ = ["fault_inputs", "faults_stage", "feedback_stage", "loads_inputs", "loads_stage",
            "verification_inputs", "verification_stage"]
@@ -220,7 +220,7 @@ def _mpc(context: StageContext, washout: WashoutParameters) -> MpcCueing:
     envelope = trajectories.data.get("mpc_envelope")
     options = {"envelope": load_envelope(trajectories.path(envelope))} if envelope else {}
     return mpc_cueing(load_geometry(context.upstream["codesign"].path("geometry.json")), mpc,
-                      MPC_DT_S, feedforward=washout if mpc.rotation_feedforward else None,
+                      _MPC_DT_S, feedforward=washout if mpc.rotation_feedforward else None,
                       **options)
 
 
