@@ -13,6 +13,7 @@ from bench.design.feedback import mpc_feedback
 from bench.measured_cueing import MeasuredCueing
 from models.geometry import load_geometry
 from models.leg_constraints import mpc_cueing
+from pilot.adaptation import adapt_weights
 from pilot.aircraft import load_aircraft
 from pilot.loop import evaluate_loop
 from pilot.pilot_model import PilotWeights
@@ -111,7 +112,15 @@ def test_the_mpc_feedback_report_has_the_classical_report_shape(report):
 
 def test_each_row_holds_by_the_tolerances_of_its_own_numbers(report):
     settings = FeedbackSettings()
-    for row in report["iterations"][0]["rows"]:
+    rows = report["iterations"][0]["rows"]
+    # CW2's pitch with the MPC alone has no stabilising pilot: that row fails, named.
+    (failed,) = [row for row in rows if "reference_error" in row]
+    assert (failed["axis"], failed["task"], failed["holds"]) == ("pitch", "disturbance", False)
+    assert failed["reference_error"].startswith("no stabilising weights")
+    assert not report["holds"]
+    for row in rows:
+        if "reference_error" in row:
+            continue
         holds = (row["bench_closed_loop_stable"]
                  and abs(row["bench_phase_margin_deg"] - row["reference_phase_margin_deg"])
                  <= settings.phase_margin_tolerance_deg
@@ -143,9 +152,38 @@ def test_the_loop_sees_the_measured_mpc_chain(report):
             entry = record["model_to_filter"][task][axis]
             assert_allclose([_complex(entry, k) for k in range(omega.size)],
                             ratio / alone[axis], rtol=1e-9)
-    row = record["rows"][0]
+    row = next(r for r in record["rows"] if "reference_error" not in r)
     cueing = motion.with_base(washout_cueing(CLASSICAL, row["task"], DELAY))
     on_bench = evaluate_loop(load_aircraft("wright_flyer"), row["axis"], row["task"],
                              PilotWeights(**row["weights"]), cueing=cueing)
     assert_allclose(on_bench.crossover_rad_s, row["bench_crossover_rad_s"], rtol=1e-9)
     assert_allclose(on_bench.phase_margin_deg, row["bench_phase_margin_deg"], rtol=1e-9)
+
+
+def test_the_reference_is_the_pilot_adapted_to_the_mpc_alone(report):
+    """The check's reference pilot is adapted to the MPC measured alone (the chain's
+    ``filter``), a perfect motion system; ``against_washout``'s is the classical check's
+    (the washout itself): both recomputed here for one axis × task."""
+    record = report["iterations"][0]
+    omega = np.asarray(record["omct"]["frequencies_rad_s"])
+    axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
+    mpc_alone = {axes[t]: np.array([_complex(d["filter"], k) for k in range(omega.size)])
+                 for t, d in record["omct"]["tests"].items()}
+    washout_alone = {axes[t]: np.array([_complex(d["filter"], k) for k in range(omega.size)])
+                     for t, d in record["washout_filter"].items()}
+    algorithm = MeasuredCueing.from_omct(washout_cueing(CLASSICAL, "maneuver", DELAY), omega,
+                                         mpc_alone, washout_alone)
+    aircraft = load_aircraft("wright_flyer")
+    rows = {(r["axis"], r["task"]): r for r in record["rows"]}
+    against = {(r["axis"], r["task"]): r for r in record["against_washout"]}
+    axis, task = "pitch", "maneuver"
+    model = washout_cueing(CLASSICAL, task, DELAY)
+    own = adapt_weights(aircraft, axis, task, "visual-motion", cueing=algorithm.with_base(model))
+    assert_allclose(rows[axis, task]["reference_crossover_rad_s"], own.metrics.crossover_rad_s,
+                    rtol=1e-9)
+    assert rows[axis, task]["weights"] == own.weights.to_dict()
+    tuned = adapt_weights(aircraft, axis, task, "visual-motion", cueing=model)
+    assert_allclose(against[axis, task]["reference_crossover_rad_s"],
+                    tuned.metrics.crossover_rad_s, rtol=1e-9)
+    # The bench loops differ only by the pilot: the same measured chain behind both.
+    assert set(against) == set(rows)

@@ -71,6 +71,27 @@ def reference_pilots(
     }
 
 
+def _algorithm_pilots(
+    aircraft: Aircraft, washouts: Mapping[str, WashoutParameters], simulation_delay_s: float,
+    algorithm: MeasuredCueing,
+) -> tuple[dict[tuple[str, str], Adaptation], list[dict[str, object]]]:
+    """The pilot adapted to a cueing algorithm measured alone (``algorithm`` behind each
+    task's washout model), per (axis, task); and a failed row (``holds`` false,
+    ``reference_error``) where no pilot stabilises that loop."""
+    pilots, failed = {}, []
+    for task in TASKS:
+        for axis in AXES:
+            cueing = algorithm.with_base(washout_cueing(washouts[task], task,
+                                                        simulation_delay_s))
+            try:
+                pilots[axis, task] = adapt_weights(aircraft, axis, task, "visual-motion",
+                                                   cueing=cueing)
+            except PilotParameterError as err:
+                failed.append({"axis": axis, "task": task, "holds": False,
+                               "reference_error": str(err)})
+    return pilots, failed
+
+
 def check_pilot_behaviour(
     aircraft: Aircraft,
     reference: Mapping[tuple[str, str], Adaptation],
@@ -177,12 +198,13 @@ def _response(data: Mapping[str, Any]) -> np.ndarray:
 
 
 def _motion(base_set: WashoutParameters, simulation_delay_s: float, omct: Mapping[str, Any],
-            filter_alone: Mapping[str, Any]) -> MeasuredCueing:
-    """The measured motion system behind ``base_set``'s cueing model: M = chain / filter."""
+            filter_alone: Mapping[str, Any], entry: str = "chain") -> MeasuredCueing:
+    """The measured response behind ``base_set``'s cueing model: M = omct[entry] / filter
+    (``entry`` "chain": the motion system; "filter": a cueing algorithm measured alone)."""
     return MeasuredCueing.from_omct(
         washout_cueing(base_set, "maneuver", simulation_delay_s),
         np.asarray(omct["frequencies_rad_s"]),
-        {_TEST_AXES[t]: _response(d["chain"]) for t, d in omct["tests"].items()},
+        {_TEST_AXES[t]: _response(d[entry]) for t, d in omct["tests"].items()},
         {_TEST_AXES[t]: _response(filter_alone[t]["filter"]) for t in omct["tests"]},
     )
 
@@ -324,11 +346,19 @@ def mpc_feedback(
     the MPC's measured change relative to the washout applied to that model; the
     record's ``model_to_filter`` gives A/H_w per task and axis.
 
-    The reference pilots are those of the classical check (:func:`reference_pilots`:
-    the co-designed washout, a perfect motion system), so the check
-    (:func:`check_pilot_behaviour`) asks whether the pilot adapted to the tuned
-    washout still holds the loop with the MPC on the bench. The MPC is not
-    re-tuned: one iteration.
+    The reference pilots are adapted to the MPC with a perfect motion system: its
+    response measured alone, with the same sines (the chain's ``filter`` entry), in the
+    same substitution; where no pilot stabilises that loop, the row fails with
+    ``reference_error``. The check
+    (:func:`check_pilot_behaviour`) then asks what Fig. 1's feedback step asks of the
+    classical washout: does the pilot's behaviour hold with the motion system, the
+    bench's dynamics, in the loop. The MPC is not re-tuned: one iteration.
+
+    The record also holds ``against_washout``: the same check against the pilots of the
+    classical check (the co-designed washout, a perfect motion system). It says how
+    the pilot's loop with the MPC on the bench differs from the loop the washout was
+    tuned for, the pilot-loop side of the cueing comparison; it is reported, not
+    checked, because the MPC is not meant to reproduce the washout's response.
 
     Parameters
     ----------
@@ -349,7 +379,8 @@ def mpc_feedback(
         ``model_to_filter`` (task → axis → A/H_w {``gain``, ``phase_deg``}) and
         ``mpc_statistics``, the MPC's solves over the OMCT runs
         (:meth:`washout.mpc_cueing.MpcStatistics.summary`: a fallback's motion is
-        in the measured response)), and ``"algorithm": "mpc"``.
+        in the measured response) and ``against_washout`` (rows as ``rows``, against
+        the classical check's pilots)), and ``"algorithm": "mpc"``.
 
     Examples
     --------
@@ -358,7 +389,6 @@ def mpc_feedback(
     >>> mpc_feedback(aircraft, geometry, mpc, {"maneuver": washout, "turbulence": washout},
     ...              0.0, BenchSettings(), FeedbackSettings())["holds"]  # doctest: +SKIP
     """
-    reference = reference_pilots(aircraft, washouts, simulation_delay_s)
     run_set = washouts["maneuver"]
     amplitude = math.radians(bench.omct_amplitude_deg)
     counted = _CountedMpc(cueing)
@@ -367,8 +397,13 @@ def mpc_feedback(
     alone = filter_omct(run_set, bench.omct_frequencies_rad_s, tests=tuple(omct["tests"]),
                         amplitude_rad=amplitude, washout_dt_s=cueing.dt_s)
     motion = _motion(run_set, simulation_delay_s, omct, alone["tests"])
-    rows = check_pilot_behaviour(aircraft, reference, washouts, motion, simulation_delay_s,
-                                 settings)
+    algorithm = _motion(run_set, simulation_delay_s, omct, alone["tests"], entry="filter")
+    pilots, rows = _algorithm_pilots(aircraft, washouts, simulation_delay_s, algorithm)
+    rows += check_pilot_behaviour(aircraft, pilots, washouts, motion, simulation_delay_s,
+                                  settings)
+    against_washout = check_pilot_behaviour(
+        aircraft, reference_pilots(aircraft, washouts, simulation_delay_s), washouts, motion,
+        simulation_delay_s, settings)
     omega = np.asarray(omct["frequencies_rad_s"])
     model_to_filter = {
         task: {_TEST_AXES[t]: gain_phase(
@@ -379,5 +414,5 @@ def mpc_feedback(
     record = {"holds": all(row["holds"] for row in rows), "rows": rows, "omct": omct,
               "washout": {t: p.name for t, p in washouts.items()}, "mpc": cueing.params.name,
               "washout_filter": alone["tests"], "model_to_filter": model_to_filter,
-              "mpc_statistics": counted.statistics.summary()}
+              "mpc_statistics": counted.statistics.summary(), "against_washout": against_washout}
     return {**_report([record], settings), "algorithm": "mpc"}

@@ -470,16 +470,22 @@ def _cueing(comparison: Mapping[str, Any], held: Mapping[str, Any] | None) -> st
     return "".join(parts)
 
 
+def _loop_rows(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The feedback rows' loop metrics, one row per axis × task."""
+    return _records_table([{"axis task": f"{r.get('axis')} {r.get('task')}", **r} for r in rows],
+                          key="axis task", skip=("axis", "task", "weights", "readapted_weights"))
+
+
 def _feedback(feedback: Mapping[str, Any]) -> str:
     parts = [_mapping_table({k: v for k, v in feedback.items() if k != "iterations"})]
     for i, iteration in enumerate(feedback.get("iterations", [])):
         rows = iteration.get("rows", [])
         parts.append(f"<h3>Iteration {i}</h3>")
         if rows:
-            parts.append(_weights_table(rows))
-            parts.append(_records_table(
-                [{"axis task": f"{r.get('axis')} {r.get('task')}", **r} for r in rows],
-                key="axis task", skip=("axis", "task", "weights", "readapted_weights")))
+            parts += [_weights_table(rows), _loop_rows(rows)]
+        if iteration.get("against_washout"):  # the MPC's loop against the washout's pilots
+            parts += ["<h4>Against the pilots adapted to the co-designed washout "
+                      "(reported, not checked)</h4>", _loop_rows(iteration["against_washout"])]
         if iteration.get("refinements"):
             parts.append(_records_table(iteration["refinements"]))
         if iteration.get("note"):
