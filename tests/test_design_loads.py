@@ -13,8 +13,9 @@ import shutil
 import pytest
 
 import bench.design.bench_stages as bench_stages
-from bench.design.config import DesignConfigError, load_design_config, quick_config
+from bench.design.config import load_design_config, quick_config
 from bench.design.pipeline import STAGES, run_design
+from bench.design.settings import DesignConfigError
 from bench.design.stage import Stage
 from bench.envelope_sweep import QUICK_SWEEP, MemberLoad, SweepResult, SweepSettings
 from models import OPTIMISED_PATH

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from bench.design.config import FeedbackSettings
 from bench.design.feedback import check_pilot_behaviour, reference_pilots, refine_washout
+from bench.design.settings import FeedbackSettings
 from bench.measured_cueing import MeasuredCueing
 from pilot.aircraft import load_aircraft
 from pilot.loop import evaluate_loop

@@ -8,8 +8,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from bench.chain_omct import chain_omct, filter_omct
-from bench.design.config import BenchSettings, FeedbackSettings
 from bench.design.feedback import mpc_feedback
+from bench.design.settings import BenchSettings, FeedbackSettings
 from bench.measured_cueing import MeasuredCueing
 from models.geometry import load_geometry
 from models.leg_constraints import mpc_cueing

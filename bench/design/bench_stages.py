@@ -26,8 +26,8 @@ from typing import Any
 
 from bench.campaign import run_campaign
 from bench.chain_omct_plot import plot_chain_omct
-from bench.design.config import DesignConfig
 from bench.design.feedback import iterate_feedback, mpc_feedback
+from bench.design.settings import DesignConfig
 from bench.design.stage import StageContext, figure, simulator_trajectories
 from bench.envelope_sweep import QUICK_SWEEP, SweepSettings, sweep_envelope
 from bench.fault_phases import scenario_matrix

@@ -36,7 +36,7 @@ import numpy as np
 from scipy import optimize
 
 from bench.chain_omct import chain_omct, filter_omct
-from bench.design.config import BenchSettings, FeedbackSettings
+from bench.design.settings import BenchSettings, FeedbackSettings
 from bench.measured_cueing import MeasuredCueing
 from models.geometry import HexapodGeometry
 from pilot.adaptation import Adaptation, adapt_weights

@@ -72,9 +72,9 @@ from bench.design.codesign_stages import (
     codesign_stage,
     tradeoff_stage,
 )
-from bench.design.config import DesignConfig
 from bench.design.provenance import provenance
 from bench.design.report import NOT_AVAILABLE, write_report
+from bench.design.settings import DesignConfig
 from bench.design.stage import (
     Stage,
     StageContext,

@@ -56,7 +56,7 @@ import html
 import json
 import math
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from html.parser import HTMLParser
 from pathlib import Path
 from typing import Any
@@ -69,17 +69,23 @@ from bench.design.report_codesign import (
 )
 from bench.design.report_cueing import cueing_rows, mpc_envelope_rows
 from bench.design.report_fault_matrix import fault_counts, fault_matrix
+from bench.design.report_html import (
+    NOT_AVAILABLE,
+    cell,
+    fmt,
+    get,
+    mapping_table,
+    records_table,
+    section,
+    table,
+    verdict_cell,
+)
 from bench.design.report_plot import plot_check_margins
 from bench.design.verdict import RAN, describe, design_verdict, format_value
 from pilot.atomic_write import atomic_write_text
 from washout.pose import POSE_DOFS, ROTATION_DOFS
 
 __all__ = ["markdown_summary", "report_references", "write_report"]
-
-NOT_AVAILABLE = "not available"
-
-#: Columns per table part: wider record tables are split into parts that repeat the key.
-MAX_COLUMNS = 9
 
 _TABLE1_COLUMNS = (
     ("W_C,att", ("weights", "W_C_att"), 3),
@@ -89,9 +95,6 @@ _TABLE1_COLUMNS = (
     ("ω_c [rad/s]", ("crossover_rad_s",), 3),
     ("φ_m [deg]", ("phase_margin_deg",), 2),
 )
-
-#: Boolean columns that are verdicts (pass/FAIL); other booleans read yes/no.
-_VERDICT_KEYS = ("passed", "holds", "closed_loop_stable")
 
 #: The OMCT's published fidelity criterion, and why no boundary is drawn on the plots.
 OMCT_FIDELITY_NOTE = (
@@ -131,115 +134,22 @@ details { margin: 0.5em 0 1em; } summary { cursor: pointer; font-weight: bold; }
 """
 
 
-def _get(row: Mapping[str, Any], path: Sequence[str]) -> Any:
-    value: Any = row
-    for key in path:
-        if not isinstance(value, Mapping) or key not in value:
-            return None
-        value = value[key]
-    return value
-
-
-def _fmt(value: Any, digits: int = 3) -> str:
-    if value is None:
-        return "–"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return str(value)
-        return f"{value:.4g}" if abs(value) >= 1e5 or 0 < abs(value) < 1e-3 else (
-            f"{value:.{digits}f}")
-    return str(value)
-
-
-def _verdict_cell(passed: bool | None, text: str | None = None) -> str:
-    if passed is None:
-        return f'<td class="text na">{html.escape(text or NOT_AVAILABLE)}</td>'
-    css = "pass" if passed else "fail"
-    return f'<td class="text {css}">{html.escape(text or ("pass" if passed else "FAIL"))}</td>'
-
-
-def _cell(value: Any, digits: int = 3, key: str = "") -> str:
-    """One table cell; booleans are pass/FAIL only in verdict columns (``key``)."""
-    if isinstance(value, bool):
-        if key.endswith(_VERDICT_KEYS):
-            return _verdict_cell(value)
-        if key == "safety_enabled":
-            return _cell("guarded" if value else "unguarded")
-        return _cell("yes" if value else "no")
-    if isinstance(value, int | float) or value is None:
-        return f"<td>{_fmt(value, digits)}</td>"
-    if isinstance(value, list | tuple | Mapping):
-        value = format_value(value)
-    return f'<td class="text">{html.escape(str(value))}</td>'
-
-
-def _table(header: Iterable[str], rows: Iterable[Iterable[str]], css: str = "") -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join(f"<tr>{''.join(cells)}</tr>" for cells in rows)
-    attribute = f' class="{css}"' if css else ""
-    return f"<table{attribute}><tr>{head}</tr>{body}</table>"
-
-
-def _flatten(record: Mapping[str, Any]) -> dict[str, Any]:
-    """One level of nested mappings as ``key.sub`` columns."""
-    flat: dict[str, Any] = {}
-    for key, value in record.items():
-        if isinstance(value, Mapping):
-            flat.update({f"{key}.{sub}": item for sub, item in value.items()})
-        else:
-            flat[key] = value
-    return flat
-
-
-def _records_table(records: Sequence[Mapping[str, Any]], key: str | None = None,
-                   skip: Sequence[str] = (), rrd_key: str = "rrd") -> str:
-    """Tables of flat records: one column per key (first-seen order), nested mappings as
-    ``key.sub`` columns, split into parts of :data:`MAX_COLUMNS` that repeat ``key``."""
-    flat = [_flatten(record) for record in records]
-    columns: list[str] = []
-    for record in flat:
-        columns += [c for c in record if c not in columns and c != key
-                    and c.split(".")[0] not in skip]
-    width = MAX_COLUMNS - (key is not None)
-    parts = []
-    for start in range(0, max(len(columns), 1), width):
-        part = ([key] if key is not None else []) + columns[start:start + width]
-        rows = []
-        for record in flat:
-            cells = []
-            for column in part:
-                value = record.get(column)
-                if column == rrd_key and value:
-                    link = html.escape(str(value))
-                    name = html.escape(Path(str(value)).name)
-                    cells.append(f'<td class="text"><a href="{link}">{name}</a></td>')
-                else:
-                    cells.append(_cell(value, key=column))
-            rows.append(cells)
-        parts.append(_table([c.replace("_", " ") for c in part], rows))
-    return "".join(parts)
-
-
 def _table1(rows: Sequence[Mapping[str, Any]]) -> str:
     header = ["axis", "task", "condition", "source"] + [name for name, _, _ in _TABLE1_COLUMNS]
     header.append("stable")
     body = []
     for row in rows:
-        label = [_cell(row.get("axis")), _cell(row.get("task")), _cell(row.get("feedback"))]
-        ours = [_cell(_get(row, path), digits) for _, path, digits in _TABLE1_COLUMNS]
-        body.append([*label, _cell("cuebench"), *ours,
-                     _cell(row.get("closed_loop_stable"), key="closed_loop_stable")])
+        label = [cell(row.get("axis")), cell(row.get("task")), cell(row.get("feedback"))]
+        ours = [cell(get(row, path), digits) for _, path, digits in _TABLE1_COLUMNS]
+        body.append([*label, cell("cuebench"), *ours,
+                     cell(row.get("closed_loop_stable"), key="closed_loop_stable")])
         paper = row.get("paper")
         if paper:
-            cells = [_cell(_get(paper, path), digits) for _, path, digits in _TABLE1_COLUMNS]
+            cells = [cell(get(paper, path), digits) for _, path, digits in _TABLE1_COLUMNS]
             body.append(
                 ['<td colspan="3"></td>', '<td class="text paper">paper</td>', *cells, "<td></td>"]
             )
-    return _table(header, body)
+    return table(header, body)
 
 
 def _dof_value(dof: str, value: float | None) -> float | None:
@@ -254,29 +164,23 @@ def _table2(envelope: Mapping[str, Any]) -> str:
     header = ["DOF", "unit", "centre", "semi-axis", "paper", "ratio", "max rate", "max accel."]
     body = []
     for dof in POSE_DOFS:
-        semi = _get(envelope, ("semi_axes", dof))
+        semi = get(envelope, ("semi_axes", dof))
         published = paper.get(dof)
         ratio = semi / published if semi is not None and published else None
         unit = "deg" if dof in ROTATION_DOFS else "m"
         body.append(
             [
-                _cell(dof),
-                _cell(unit),
-                _cell(_dof_value(dof, _get(envelope, ("center", dof)))),
-                _cell(_dof_value(dof, semi)),
-                _cell(_dof_value(dof, published)),
-                _cell(ratio, 2),
-                _cell(_dof_value(dof, _get(envelope, ("max_velocity", dof)))),
-                _cell(_dof_value(dof, _get(envelope, ("max_acceleration", dof)))),
+                cell(dof),
+                cell(unit),
+                cell(_dof_value(dof, get(envelope, ("center", dof)))),
+                cell(_dof_value(dof, semi)),
+                cell(_dof_value(dof, published)),
+                cell(ratio, 2),
+                cell(_dof_value(dof, get(envelope, ("max_velocity", dof)))),
+                cell(_dof_value(dof, get(envelope, ("max_acceleration", dof)))),
             ]
         )
-    return _table(header, body) + "<p>Rates in m/s or deg/s, accelerations in m/s² or deg/s².</p>"
-
-
-def _mapping_table(mapping: Mapping[str, Any]) -> str:
-    rows = [[_cell(key.replace("_", " ")), _cell(value, key=key)]
-            for key, value in mapping.items()]
-    return _table(["quantity", "value"], rows)
+    return table(header, body) + "<p>Rates in m/s or deg/s, accelerations in m/s² or deg/s².</p>"
 
 
 def _hexapod_summary(hexapod: Mapping[str, Any]) -> dict[str, Any]:
@@ -301,12 +205,6 @@ def _figures(figures: Sequence[Mapping[str, str]]) -> str:
             f"<figcaption><b>{title}</b> {caption}</figcaption></figure>"
         )
     return "".join(parts)
-
-
-def _section(title: str, content: str | None, anchor: str = "") -> str:
-    body = content if content else f"<p><i>{NOT_AVAILABLE}</i></p>"
-    anchor = f' id="{anchor}"' if anchor else ""
-    return f"<h2{anchor}>{html.escape(title)}</h2>{body}"
 
 
 # --------------------------------------------------------------------------------------
@@ -374,7 +272,7 @@ def _key_figure(name: str, results: Mapping[str, Any]) -> tuple[str, str, str]:
             return "largest semi-axis / paper", f"{max(ratios):.2f}", "– (Table 2)"
         return "DOFs", str(len(envelope.get("semi_axes", {}))), "6"
     if name == "hexapod":
-        k = _get(results, ("hexapod", "optimised_objective"))
+        k = get(results, ("hexapod", "optimised_objective"))
         return "objective k", format_value(k), "≥ 1"
     if name == "verification":
         passed, total = _count(results.get("verification") or [], "passed")
@@ -386,10 +284,10 @@ def _key_figure(name: str, results: Mapping[str, Any]) -> tuple[str, str, str]:
             text += f", {counts['unguarded_flagged']}/{counts['unguarded']} unguarded flagged"
         return "scenarios as expected", text, "100 %"
     if name == "loads":
-        margins = [m["margin"] for m in _get(results, ("loads", "members")) or []]
+        margins = [m["margin"] for m in get(results, ("loads", "members")) or []]
         return "smallest member load margin", format_value(min(margins, default=None)), "≥ 0"
     if name == "feedback":
-        holds = _get(results, ("feedback", "holds"))
+        holds = get(results, ("feedback", "holds"))
         return "pilot's behaviour holds", format_value(holds), "yes"
     return "–", "–", "–"
 
@@ -401,14 +299,14 @@ def _stage_table(results: Mapping[str, Any], checks: Sequence[Mapping[str, Any]]
         if status in RAN:
             failing = [c for c in checks if c["stage"] == name and not c["passed"]
                        and not c["name"].startswith("stage.")]
-            verdict = _verdict_cell(not failing)
+            verdict = verdict_cell(not failing)
             quantity, value, limit = _key_figure(name, results)
         else:
-            verdict = _verdict_cell(False, str(status).upper() if status == "failed" else status)
+            verdict = verdict_cell(False, str(status).upper() if status == "failed" else status)
             quantity, value, limit = "–", "–", "–"
-        rows.append([_cell(name), verdict, _cell(quantity), _cell(value), _cell(limit),
-                     _cell(stage.get("seconds"), 1), _cell(stage.get("detail"))])
-    return _table(["stage", "verdict", "key figure", "value", "limit", "wall time [s]",
+        rows.append([cell(name), verdict, cell(quantity), cell(value), cell(limit),
+                     cell(stage.get("seconds"), 1), cell(stage.get("detail"))])
+    return table(["stage", "verdict", "key figure", "value", "limit", "wall time [s]",
                    "detail"], rows)
 
 
@@ -417,28 +315,28 @@ def _checks_table(checks: Sequence[Mapping[str, Any]]) -> str:
     for check in checks:
         relation = check.get("relation", "=")
         limit = "none" if relation == "none" else f"{relation} {format_value(check['limit'])}"
-        rows.append([_cell(check["name"]), _cell(format_value(check["value"], check["unit"])),
-                     _cell(limit), _verdict_cell(bool(check["passed"]))])
-    return _table(["check", "value", "limit", "verdict"], rows)
+        rows.append([cell(check["name"]), cell(format_value(check["value"], check["unit"])),
+                     cell(limit), verdict_cell(bool(check["passed"]))])
+    return table(["check", "value", "limit", "verdict"], rows)
 
 
 def _verification(rows: Sequence[Mapping[str, Any]]) -> str:
-    return _records_table(rows, key="flight", skip=("checks",))
+    return records_table(rows, key="flight", skip=("checks",))
 
 
 def _faults(rows: Sequence[Mapping[str, Any]]) -> str:
-    detail = _records_table(rows, key="scenario", skip=("passed",))
+    detail = records_table(rows, key="scenario", skip=("passed",))
     return (fault_matrix(rows) + f"<details><summary>All {len(rows)} scenarios in detail"
             f"</summary>{detail}</details>")
 
 
 def _loads(loads: Mapping[str, Any]) -> str:
-    summary = (f"<p>Envelope sweep at scale {_fmt(loads.get('scale'))} of the motion envelope "
-               f"(objective k = {_fmt(loads.get('objective'))}), {loads.get('trajectories')} "
+    summary = (f"<p>Envelope sweep at scale {fmt(loads.get('scale'))} of the motion envelope "
+               f"(objective k = {fmt(loads.get('objective'))}), {loads.get('trajectories')} "
                f"trajectories; worst member: {html.escape(str(loads.get('worst')))}. Margin "
                "= 1 − peak / design load (limit ≥ 0).</p>")
     rows = [{**m, "passed": m["margin"] >= 0.0} for m in loads.get("members", [])]
-    return summary + _records_table(rows, key="member")
+    return summary + records_table(rows, key="member")
 
 
 def _weights_table(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -450,34 +348,34 @@ def _weights_table(rows: Sequence[Mapping[str, Any]]) -> str:
         for label, key in (("adapted", "weights"),
                            ("re-adapted on the bench", "readapted_weights")):
             if isinstance(row.get(key), Mapping):
-                body.append([_cell(row.get("axis")), _cell(row.get("task")), _cell(label),
-                             *(_cell(row[key].get(n)) for n in names)])
-    return _table(header, body)
+                body.append([cell(row.get("axis")), cell(row.get("task")), cell(label),
+                             *(cell(row[key].get(n)) for n in names)])
+    return table(header, body)
 
 
 def _cueing(comparison: Mapping[str, Any], held: Mapping[str, Any] | None) -> str:
-    rows = [[_cell(label), _cell(classical), _cell(mpc)]
+    rows = [[cell(label), cell(classical), cell(mpc)]
             for label, classical, mpc in cueing_rows(comparison)]
-    parts = [_table(["quantity", "classical", "MPC"], rows)]
+    parts = [table(["quantity", "classical", "MPC"], rows)]
     if held:
         rounds, axes = mpc_envelope_rows(held)
         parts += ["<h3>The MPC held to an envelope the base holds</h3>",
-                  _table(["round", "scale s", "target k", "k", "fallbacks"],
-                         [[_cell(v) for v in row] for row in rounds])]
+                  table(["round", "scale s", "target k", "k", "fallbacks"],
+                         [[cell(v) for v in row] for row in rounds])]
         if axes:
-            parts.append(_table(["design envelope", "semi-axis"],
-                                [[_cell(v) for v in row] for row in axes]))
+            parts.append(table(["design envelope", "semi-axis"],
+                                [[cell(v) for v in row] for row in axes]))
     return "".join(parts)
 
 
 def _loop_rows(rows: Sequence[Mapping[str, Any]]) -> str:
     """The feedback rows' loop metrics, one row per axis × task."""
-    return _records_table([{"axis task": f"{r.get('axis')} {r.get('task')}", **r} for r in rows],
+    return records_table([{"axis task": f"{r.get('axis')} {r.get('task')}", **r} for r in rows],
                           key="axis task", skip=("axis", "task", "weights", "readapted_weights"))
 
 
 def _feedback(feedback: Mapping[str, Any]) -> str:
-    parts = [_mapping_table({k: v for k, v in feedback.items() if k != "iterations"})]
+    parts = [mapping_table({k: v for k, v in feedback.items() if k != "iterations"})]
     for i, iteration in enumerate(feedback.get("iterations", [])):
         rows = iteration.get("rows", [])
         parts.append(f"<h3>Iteration {i}</h3>")
@@ -487,7 +385,7 @@ def _feedback(feedback: Mapping[str, Any]) -> str:
             parts += ["<h4>Against the pilots adapted to the co-designed washout "
                       "(reported, not checked)</h4>", _loop_rows(iteration["against_washout"])]
         if iteration.get("refinements"):
-            parts.append(_records_table(iteration["refinements"]))
+            parts.append(records_table(iteration["refinements"]))
         if iteration.get("note"):
             parts.append(f"<p>{html.escape(iteration['note'])}</p>")
     return "".join(parts)
@@ -512,57 +410,57 @@ def _render_html(results: Mapping[str, Any], verdict: Mapping[str, Any],
         "<p>Integrated motion-cueing design (Advani, Hosman et al., Fig. 1), "
         "computed by <code>cuebench design</code>. All numbers are in "
         '<a href="results.json">results.json</a>.</p>',
-        _section("Stages", _stage_table(results, verdict["checks"])),
-        _section("Checks", _checks_table(verdict["checks"]) + (_figures([{
+        section("Stages", _stage_table(results, verdict["checks"])),
+        section("Checks", _checks_table(verdict["checks"]) + (_figures([{
             "path": checks_figure, "title": "Margins",
             "caption": "Each numeric check against its limit (1): green passes, red fails."}])
             if checks_figure else ""), anchor="checks"),
-        _section(
+        section(
             "Table 1: pilot-model adaptation and loop closure",
             _table1(results["table1"]) if results.get("table1") else None,
         ),
-        _section("Finding: the J-optimal set against the paper's claim",
+        section("Finding: the J-optimal set against the paper's claim",
                  finding(results["table1"]) if results.get("table1") else None),
-        _section(
+        section(
             "Figs 9–11: aircraft, pilot model, washout cost map",
             _figures(by_group.get("pilot", []) + by_group.get("washout", [])),
         ),
-        _section(
+        section(
             "OMCT: washout alone and whole chain on the bench",
             (omct + f"<p>{html.escape(OMCT_FIDELITY_NOTE)}</p>") if omct else None,
         ),
-        _section(
+        section(
             "Stroke trade-off",
             (tradeoff_table(results["stroke_tradeoff"], results.get("stroke_choice"))
              + _figures(by_group.get("codesign", []))) if results.get("stroke_tradeoff")
             else None,
         ),
-        _section("Co-design (Fig. 1's loop): washout ↔ geometry",
+        section("Co-design (Fig. 1's loop): washout ↔ geometry",
                  codesign_table(results["codesign"]) if results.get("codesign") else None),
-        _section("Fair baseline: CW2 fitted to the final base",
+        section("Fair baseline: CW2 fitted to the final base",
                  baseline_fit_table(results["baseline_fit"]) if results.get("baseline_fit")
                  else None),
-        _section(
+        section(
             "Table 2: motion envelope",
             _table2(results["envelope"]) if results.get("envelope") else None,
         ),
-        _section("Fig. 12: simulator trajectories", _figures(by_group.get("envelope", []))),
-        *([_section("Cueing: the MPC against the co-designed washout, same base and flights",
+        section("Fig. 12: simulator trajectories", _figures(by_group.get("envelope", []))),
+        *([section("Cueing: the MPC against the co-designed washout, same base and flights",
                     _cueing(results["cueing_comparison"], results.get("mpc_envelope")))]
           if results.get("cueing_comparison") else []),
-        _section(
+        section(
             "Fig. 13: hexapod optimisation",
-            (_mapping_table(_hexapod_summary(results["hexapod"])) if results.get("hexapod")
+            (mapping_table(_hexapod_summary(results["hexapod"])) if results.get("hexapod")
              else "") + _figures(by_group.get("hexapod", [])),
         ),
-        _section(
+        section(
             "Verification runs on the MuJoCo bench",
             _verification(results["verification"]) if results.get("verification") else None,
         ),
-        _section("Fault campaign", _faults(results["faults"]) if results.get("faults") else None),
-        _section("Member loads throughout the envelope",
+        section("Fault campaign", _faults(results["faults"]) if results.get("faults") else None),
+        section("Member loads throughout the envelope",
                  _loads(results["loads"]) if results.get("loads") else None),
-        _section("Feedback step: measured motion system in the pilot loop",
+        section("Feedback step: measured motion system in the pilot loop",
                  _feedback(results["feedback"]) if results.get("feedback") else None),
     ]
     return (
@@ -596,7 +494,7 @@ def markdown_summary(results: Mapping[str, Any]) -> str:
         lines += [f"- {describe(c)}" for c in verdict["checks"] if not c["passed"]]
     lines += ["", "| stage | status | wall time [s] |", "|---|---|---|"]
     lines += [
-        f"| {s['name']} | {s['status']} | {_fmt(s.get('seconds'), 1)} |"
+        f"| {s['name']} | {s['status']} | {fmt(s.get('seconds'), 1)} |"
         for s in results.get("stages", [])
     ]
     table1 = results.get("table1") or []
@@ -605,9 +503,9 @@ def markdown_summary(results: Mapping[str, Any]) -> str:
         lines.append("|---|---|---|---|---|")
         for row in table1:
             paper = row.get("paper") or {}
-            crossover = f"{_fmt(row.get('crossover_rad_s'))} ({_fmt(paper.get('crossover_rad_s'))})"
-            margin = _fmt(row.get("phase_margin_deg"), 2)
-            margin += f" ({_fmt(paper.get('phase_margin_deg'), 2)})"
+            crossover = f"{fmt(row.get('crossover_rad_s'))} ({fmt(paper.get('crossover_rad_s'))})"
+            margin = fmt(row.get("phase_margin_deg"), 2)
+            margin += f" ({fmt(paper.get('phase_margin_deg'), 2)})"
             lines.append(
                 f"| {row['axis']} | {row['task']} | {row['feedback']} | {crossover} | {margin} |"
             )
@@ -617,15 +515,15 @@ def markdown_summary(results: Mapping[str, Any]) -> str:
         lines.append("|---|---|---|")
         paper = envelope.get("paper") or {}
         for dof in POSE_DOFS:
-            ours = _dof_value(dof, _get(envelope, ("semi_axes", dof)))
-            lines.append(f"| {dof} | {_fmt(ours)} | {_fmt(_dof_value(dof, paper.get(dof)))} |")
+            ours = _dof_value(dof, get(envelope, ("semi_axes", dof)))
+            lines.append(f"| {dof} | {fmt(ours)} | {fmt(_dof_value(dof, paper.get(dof)))} |")
     for title, key in (("Hexapod", "hexapod"), ("Feedback step", "feedback")):
-        section = results.get(key)
-        if section:
+        figures = results.get(key)
+        if figures:
             lines += ["", f"## {title}", ""]
             lines += [
-                f"- {name}: {_fmt(value)}"
-                for name, value in section.items()
+                f"- {name}: {fmt(value)}"
+                for name, value in figures.items()
                 if not isinstance(value, Mapping | list)
             ]
     verification = results.get("verification") or []
@@ -644,7 +542,7 @@ def markdown_summary(results: Mapping[str, Any]) -> str:
     if loads and loads.get("members"):
         worst = min(loads["members"], key=lambda m: m["margin"])
         lines += ["", f"## Member loads: worst {worst['member']}, margin "
-                      f"{_fmt(worst['margin'])} at envelope scale {_fmt(loads.get('scale'))}"]
+                      f"{fmt(worst['margin'])} at envelope scale {fmt(loads.get('scale'))}"]
     return "\n".join(lines) + "\n"
 
 

@@ -12,6 +12,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from bench.design.report_html import table
+
 __all__ = ["PAPER_CLAIM", "baseline_fit_table", "codesign_table", "finding", "finding_cells",
            "tradeoff_table"]
 
@@ -33,10 +35,7 @@ def _num(value: Any, digits: int = 4) -> str:
 
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{_num(v)}</td>" for v in row) + "</tr>"
-                   for row in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    return table(header, ([f"<td>{_num(v)}</td>" for v in row] for row in rows))
 
 
 def codesign_table(codesign: Mapping[str, Any]) -> str:

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.design.cache import StageResult
-from bench.design.config import DesignConfig
+from bench.design.settings import DesignConfig
 from pilot.parameter_files import parameters_to_mapping
 from pilot.progress import Progress
 from washout.simulator_trajectory import SimulatorTrajectory, read_trajectory_csv
@@ -73,7 +73,7 @@ def sections(*names: str) -> Callable[[DesignConfig], dict[str, Any]]:
     Parameters
     ----------
     *names : str
-        Top-level sections of :class:`bench.design.config.DesignConfig`
+        Top-level sections of :class:`bench.design.settings.DesignConfig`
         (``"aircraft"``, ``"washout"``, ...).
 
     Returns
