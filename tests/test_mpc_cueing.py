@@ -49,12 +49,20 @@ def _signals(n):
     return np.tile(REST, (n, 1)), np.zeros((n, 3))
 
 
-def test_surge_step_inside_the_stroke_margin_and_back_to_neutral(geometry):
+def _shipped(hybrid, classical, geometry):
+    """The shipped MPC, or the shipped hybrid feeding ``classical``'s rotation forward."""
+    if not hybrid:
+        return mpc_cueing(geometry, dt_s=DT)
+    return mpc_cueing(geometry, load_mpc_parameters(MPC_HYBRID_PATH), DT, feedforward=classical)
+
+
+@pytest.mark.parametrize("hybrid", [False, True])
+def test_surge_step_inside_the_stroke_margin_and_back_to_neutral(geometry, classical, hybrid):
     # 1 m/s² of surge for 4 s, then 26 s at rest (the otoliths' after-effect decays with
     # their 5.33 s lag, and the MPC follows it).
     f, w = _signals(3000)
     f[:400, 0] += 1.0
-    mpc = mpc_cueing(geometry, dt_s=DT)
+    mpc = _shipped(hybrid, classical, geometry)
     trajectory = mpc.run(f, w)
     low, high = _stroke_margins(geometry, trajectory)
     assert low >= 0.0 and high >= 0.0  # every leg inside [L_min + 10 %, L_max - 10 %]
@@ -68,7 +76,8 @@ def test_surge_step_inside_the_stroke_margin_and_back_to_neutral(geometry):
     assert mpc.statistics.fallbacks == 0
 
 
-def test_sustained_turn_inside_the_margin_and_back_to_neutral(geometry):
+@pytest.mark.parametrize("hybrid", [False, True])
+def test_sustained_turn_inside_the_margin_and_back_to_neutral(geometry, classical, hybrid):
     # 1 s level, then a coordinated 8 s turn: yaw rate 0.1 rad/s, 15° bank, load factor
     # 1/cos φ; then 27 s at rest (the canals' after-effect decays with their 5.9 s lag).
     n, bank, turn = 3600, np.radians(15.0), slice(100, 900)
@@ -76,7 +85,7 @@ def test_sustained_turn_inside_the_margin_and_back_to_neutral(geometry):
     f[turn, 2] = -GRAVITY_M_S2 / np.cos(bank)
     w[turn, 1] = 0.1 * np.sin(bank)
     w[turn, 2] = 0.1 * np.cos(bank)
-    mpc = mpc_cueing(geometry, dt_s=DT)
+    mpc = _shipped(hybrid, classical, geometry)
     trajectory = mpc.run(f, w)
     low, high = _stroke_margins(geometry, trajectory)
     assert low >= 0.0 and high >= 0.0
