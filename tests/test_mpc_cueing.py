@@ -173,12 +173,17 @@ def test_cli_run_mpc_writes_a_trajectory(capsys, flight, tmp_path):
     (["--algorithm", "mpc", "--geometry", "missing.json"], "missing.json: file not found"),
     (["--algorithm", "mpc", "--geometry", str(OPTIMISED_PATH), "--mpc-params", "BAD"],
      "horizon horizon_steps / solve_rate_hz must be in"),
+    (["--algorithm", "mpc", "--geometry", str(OPTIMISED_PATH), "--mpc-params", "SHAPE"],
+     "shape.json: envelope_shape[1] must be > 0 (got -1)"),
 ])
 def test_cli_bad_input_is_one_line_exit_2(capsys, flight, tmp_path, extra, message):
-    bad = tmp_path / "bad.json"
     data = json.loads(MPC_PATH.read_text())
-    bad.write_text(json.dumps({**data, "horizon_steps": 200, "solve_rate_hz": 20.0}))
-    extra = [str(bad) if e == "BAD" else e for e in extra]
+    files = {"BAD": {**data, "horizon_steps": 200, "solve_rate_hz": 20.0},
+             "SHAPE": {**data, "envelope_shape": [1.0, -1.0, 1.0, 1.0, 1.0, 1.0]}}
+    paths = {key: tmp_path / ("bad.json" if key == "BAD" else "shape.json") for key in files}
+    for key, path in paths.items():
+        path.write_text(json.dumps(files[key]))
+    extra = [str(paths[e]) if e in paths else e for e in extra]
     try:
         status, _, err = _cli(capsys, "washout", "run", "--flight", str(flight), "-o",
                               str(tmp_path / "t.csv"), *extra)
