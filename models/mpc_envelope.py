@@ -107,12 +107,11 @@ def design_envelope(geometry: HexapodGeometry, free: MotionEnvelope, floor: np.n
     def excess(s: float) -> float:
         return workspace_objective(geometry, envelope(s)).objective - target
 
-    low = excess(0.0)
-    if low <= 0.0:
-        shrink = (low + target) / target
-        smallest = envelope(0.0)
-        return dataclasses.replace(
-            smallest, semi_axes=tuple(shrink * smallest.semi_axes_array)), 0.0
+    smallest = envelope(0.0)
+    k_smallest = workspace_objective(geometry, smallest).objective
+    if k_smallest <= target:
+        return dataclasses.replace(smallest, semi_axes=tuple(
+            k_smallest / target * smallest.semi_axes_array)), 0.0
     high = 1.0
     for _ in range(_MAX_DOUBLINGS):
         if excess(high) < 0.0:

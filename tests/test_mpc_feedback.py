@@ -40,6 +40,13 @@ def _complex(entry, k):
     return entry["gain"][k] * np.exp(1j * np.radians(entry["phase_deg"][k]))
 
 
+def _by_axis(tests, entry, omega):
+    """Axis → the complex responses of ``entry`` ("chain" or "filter") of each OMCT test."""
+    axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
+    return {axes[t]: np.array([_complex(d[entry], k) for k in range(omega.size)])
+            for t, d in tests.items()}
+
+
 def test_a_classical_washout_object_gives_the_numbers_of_its_parameters():
     geometry = load_geometry()
     kwargs = {"tests": ("pitch-pitch",), "settle_s": 4.0}
@@ -136,11 +143,8 @@ def test_the_loop_sees_the_measured_mpc_chain(report):
     ``model_to_filter`` is A/H_w, and one row's bench loop is that motion system's."""
     record = report["iterations"][0]
     omega = np.asarray(record["omct"]["frequencies_rad_s"])
-    axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
-    chain = {axes[t]: np.array([_complex(d["chain"], k) for k in range(omega.size)])
-             for t, d in record["omct"]["tests"].items()}
-    alone = {axes[t]: np.array([_complex(d["filter"], k) for k in range(omega.size)])
-             for t, d in record["washout_filter"].items()}
+    chain = _by_axis(record["omct"]["tests"], "chain", omega)
+    alone = _by_axis(record["washout_filter"], "filter", omega)
     motion = MeasuredCueing.from_omct(washout_cueing(CLASSICAL, "maneuver", DELAY), omega,
                                       chain, alone)
     for task, axis in (("maneuver", "pitch"), ("disturbance", "pitch"), ("disturbance", "roll")):
@@ -166,13 +170,10 @@ def test_the_reference_is_the_pilot_adapted_to_the_mpc_alone(report):
     (the washout itself): both recomputed here for one axis × task."""
     record = report["iterations"][0]
     omega = np.asarray(record["omct"]["frequencies_rad_s"])
-    axes = {"pitch-pitch": "pitch", "roll-roll": "roll"}
-    mpc_alone = {axes[t]: np.array([_complex(d["filter"], k) for k in range(omega.size)])
-                 for t, d in record["omct"]["tests"].items()}
-    washout_alone = {axes[t]: np.array([_complex(d["filter"], k) for k in range(omega.size)])
-                     for t, d in record["washout_filter"].items()}
-    algorithm = MeasuredCueing.from_omct(washout_cueing(CLASSICAL, "maneuver", DELAY), omega,
-                                         mpc_alone, washout_alone)
+    washout_alone = _by_axis(record["washout_filter"], "filter", omega)
+    base = washout_cueing(CLASSICAL, "maneuver", DELAY)
+    algorithm = MeasuredCueing.from_omct(
+        base, omega, _by_axis(record["omct"]["tests"], "filter", omega), washout_alone)
     aircraft = load_aircraft("wright_flyer")
     rows = {(r["axis"], r["task"]): r for r in record["rows"]}
     against = {(r["axis"], r["task"]): r for r in record["against_washout"]}
@@ -186,4 +187,10 @@ def test_the_reference_is_the_pilot_adapted_to_the_mpc_alone(report):
     assert_allclose(against[axis, task]["reference_crossover_rad_s"],
                     tuned.metrics.crossover_rad_s, rtol=1e-9)
     # The bench loops differ only by the pilot: the same measured chain behind both.
+    motion = MeasuredCueing.from_omct(
+        base, omega, _by_axis(record["omct"]["tests"], "chain", omega), washout_alone)
+    on_bench = evaluate_loop(aircraft, axis, task, tuned.weights,
+                             cueing=motion.with_base(model))
+    assert_allclose(against[axis, task]["bench_crossover_rad_s"], on_bench.crossover_rad_s,
+                    rtol=1e-9)
     assert set(against) == set(rows)
