@@ -114,6 +114,16 @@ def test_value_out_of_range_is_named(path, value):
     assert path[-1] in message
 
 
+def test_a_double_on_one_leg_is_refused_when_the_config_is_read():
+    mapping = copy.deepcopy(DEFAULT)
+    mapping["faults"]["legs"] = [3]
+    assert ("design.toml: faults.legs must name 2 to 6 distinct legs for the 'double' of "
+            "types (got [3]; or drop 'double' from types)") == _error(mapping)
+    mapping["faults"]["types"] = [kind for kind in mapping["faults"]["types"] if kind != "double"]
+    config = design_config_from_mapping(mapping, source="design.toml")
+    assert config.faults.legs == (3,) and "double" not in config.faults.types
+
+
 def test_aircraft_reference_errors_are_named():
     mapping = copy.deepcopy(DEFAULT)
     mapping["aircraft"] = "concorde"
@@ -204,7 +214,8 @@ _OVERRIDES = {
         st.sampled_from(["straight_turbulence", "pitch_doublet_descent", "low_pass"]),
         max_size=2, unique=True),
     ("washout", "grid_points"): st.integers(2, 50),
-    ("faults", "legs"): st.lists(st.integers(0, 5), min_size=1, max_size=6, unique=True),
+    # Two legs at least: the default types include the double, a pair of legs.
+    ("faults", "legs"): st.lists(st.integers(0, 5), min_size=2, max_size=6, unique=True),
     ("faults", "safety", "tracking_error_limit_m"): st.floats(0.001, 0.05),
     ("feedback", "max_iterations"): st.integers(1, 10),
 }

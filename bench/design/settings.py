@@ -323,7 +323,7 @@ class FaultSettings:
     types : tuple of str
         Fault types to inject (see :data:`bench.faults.FAULT_TYPES`).
     legs : tuple of int
-        Legs to fault, each 0–5.
+        Legs to fault, each 0–5; at least two distinct legs when ``types`` has ``double``.
     unguarded : bool
         Also run every scenario without the safety system (to show it would fail).
     workers : int
@@ -349,6 +349,10 @@ class FaultSettings:
             raise DesignConfigError("legs must not be empty")
         for i, leg in enumerate(self.legs):
             _positive_int(f"legs[{i}]", leg, 0, LEG_COUNT - 1)
+        if "double" in self.types and len(set(self.legs)) < 2:
+            raise DesignConfigError(
+                f"legs must name 2 to {LEG_COUNT} distinct legs for the 'double' of types "
+                f"(got {list(self.legs)}; or drop 'double' from types)")
         _positive_int("workers", self.workers, 0, 256)
 
 
