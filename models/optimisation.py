@@ -11,6 +11,10 @@ the smallest stroke with k ≥ 1 is sought (designed to the requirement); then
 all lengths of the layout scale with the stroke, and each returned design's
 stroke is finally bisected to the smallest one with k ≥ 1 at full resolution.
 
+The search's box is relative to the start layout (:class:`models.search_box.SearchBox`:
+inside a design, the simulator class's start base), so that it is the same for a
+Wright Flyer and a transport cab.
+
 The optimiser is :func:`scipy.optimize.differential_evolution` (seeded,
 bounded, started from the template's own layout). The energy is −k
 (:func:`models.workspace.workspace_objective`). Leg length, joint angle,
@@ -61,6 +65,7 @@ from cuebench.models.base_dynamics import (
 )
 from cuebench.models.geometry import GeometryError, HexapodGeometry, concentric_joints
 from cuebench.models.kinematics import jacobian, leg_forces
+from cuebench.models.search_box import DESIGN_VARIABLES, REFERENCE_STROKE_M, SearchBox
 from cuebench.models.workspace import ObjectiveResult, workspace_objective
 from cuebench.pilot.progress import Progress
 from cuebench.pilot.validation import InputError, require_integer, require_range
@@ -78,30 +83,16 @@ __all__ = [
     "GeometryMargin",
     "OptimisationError",
     "OptimisationResult",
+    "SearchBox",
     "envelope_load_check",
     "layout_geometry",
     "layout_variables",
     "optimise_geometry",
     "scaled_stroke",
+    "search_box_around",
 ]
 
-#: Layout variables with their bounds for a 20 cm stroke base ([m] or [rad]; lengths
-#: scale with stroke / 0.2 m when the stroke is optimised too).
-DESIGN_VARIABLES: dict[str, tuple[float, float]] = {
-    "base_radius_fore_m": (0.40, 1.10),
-    "base_radius_aft_m": (0.40, 1.10),
-    "platform_radius_fore_m": (0.25, 0.80),
-    "platform_radius_aft_m": (0.25, 0.80),
-    "base_pair_spacing_fore_rad": (0.10, 1.00),
-    "base_pair_spacing_aft_rad": (0.10, 1.00),
-    "platform_pair_spacing_fore_rad": (0.15, 1.20),
-    "platform_pair_spacing_aft_rad": (0.15, 1.20),
-    "base_height_fore_m": (-0.30, 0.30),
-    "neutral_height_m": (0.35, 1.00),
-    "neutral_stroke_fraction": (0.15, 0.85),
-}
 _LENGTHS = np.array([name.endswith("_m") for name in DESIGN_VARIABLES])
-REFERENCE_STROKE_M = 0.2
 STROKE_BOUNDS_M = (0.1, 3.0)
 #: The lowest natural frequency the search asks of a base by default [Hz]
 #: (:func:`models.base_dynamics.required_natural_frequency_hz` at its defaults: the
@@ -133,6 +124,18 @@ def layout_geometry(template: HexapodGeometry, variables: np.ndarray,
         base_joints_m=base, platform_joints_m=platform, neutral_height_m=float(v[9]),
         leg_min_length_m=lmin, leg_max_length_m=lmin + stroke_m, symmetric_xz=True,
     )
+
+
+def _metres(variables: np.ndarray, stroke_m: float) -> dict[str, float]:
+    """Normalised layout ``variables`` by name, lengths in metres at ``stroke_m``."""
+    scaled = np.asarray(variables) * np.where(_LENGTHS, stroke_m / REFERENCE_STROKE_M, 1.0)
+    return dict(zip(DESIGN_VARIABLES, map(float, scaled), strict=True))
+
+
+def search_box_around(geometry: HexapodGeometry) -> SearchBox:
+    """The search's box around a concentric layout (:meth:`SearchBox.around`)."""
+    return SearchBox.around(_metres(layout_variables(geometry), geometry.stroke_m),
+                            geometry.stroke_m)
 
 
 def scaled_stroke(geometry: HexapodGeometry, stroke_m: float) -> HexapodGeometry:
@@ -463,6 +466,7 @@ def optimise_geometry(
     constraints: DynamicConstraints | None = None,
     cue_fidelity: GeometryMargin | None = None,
     also: Sequence[HexapodGeometry] = (),
+    box: SearchBox | None = None,
     progress: bool = False,
 ) -> OptimisationResult:
     """Optimise the attachment points (and optionally the stroke) for the envelope.
@@ -495,6 +499,9 @@ def optimise_geometry(
         Other concentric layouts judged like the searched points after the search and
         ranked with them (inside the co-design: its start base, which a pass warm-started
         from an optimised base would not visit again).
+    box : SearchBox, optional
+        The search's box (:mod:`models.search_box`): inside a design, around its
+        simulator class's start layout; by default around ``template``'s layout.
 
     Returns
     -------
@@ -513,8 +520,8 @@ def optimise_geometry(
                              ("workers", workers, 1), ("designs", designs, 1)):
         require_integer(name, value, low)
     start_time = time.perf_counter()
-    bounds = list(DESIGN_VARIABLES.values())
     start = layout_variables(template)
+    bounds = (box or search_box_around(template)).bounds()
     if stroke_m is None:
         bounds.append(STROKE_BOUNDS_M)
         start = np.append(start, min(max(template.stroke_m, STROKE_BOUNDS_M[0]),
@@ -558,11 +565,10 @@ def optimise_geometry(
         if min(judged.margins) < 0.0:
             continue  # met the constraints at the search's resolution, not at full
         force, velocity = 1.0 - judged.margins[2], 1.0 - judged.margins[3]
-        scaled = variables * np.where(_LENGTHS, stroke / REFERENCE_STROKE_M, 1.0)
         margins = {name: margin for name, margin in zip(CONSTRAINTS, judged.margins, strict=True)
                    if math.isfinite(margin)}
         found.append(Design(geometry, objective, force, velocity,
-                            dict(zip(DESIGN_VARIABLES, map(float, scaled), strict=True)),
+                            _metres(variables, stroke),
                             judged.dynamics, margins))
     if stroke_m is None:
         found.sort(key=lambda d: (d.objective.objective < 1.0, d.geometry.stroke_m))

@@ -31,10 +31,11 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from cuebench.models.actuator import ACTUATOR_KINDS, ActuatorStiffness
 from cuebench.models.geometry import HexapodGeometry, concentric_joints
 from cuebench.pilot.parameter_files import (
     holds_dataclass,
@@ -57,8 +58,6 @@ __all__ = [
 ]
 
 SIMULATOR_DIR = Path(__file__).parent / "data" / "simulators"
-#: The kinds of motion-system actuator.
-ACTUATOR_KINDS = ("electric", "hydraulic")
 
 
 class SimulatorClassError(InputError):
@@ -121,6 +120,9 @@ class Actuator:
         Outer diameter; legs keep this far apart [m].
     cylinder_mass_kg, rod_mass_kg : float
         Mass of the cylinder (base side) and of the rod (platform side) [kg].
+    stiffness : ActuatorStiffness
+        The leg's axial stiffness and the drive's reflected inertia, of the same kind
+        (:mod:`models.actuator`): from the class's actuator data, cited in its file.
     """
 
     kind: str
@@ -131,6 +133,7 @@ class Actuator:
     diameter_m: float
     cylinder_mass_kg: float
     rod_mass_kg: float
+    stiffness: ActuatorStiffness = field(default_factory=ActuatorStiffness)
 
     def __post_init__(self) -> None:
         if self.kind not in ACTUATOR_KINDS:
@@ -140,6 +143,9 @@ class Actuator:
         for name in ("stroke_m", "retracted_length_m", "force_rating_n", "velocity_rating_m_s",
                      "diameter_m", "cylinder_mass_kg", "rod_mass_kg"):
             require_positive(f"actuator.{name}", getattr(self, name), SimulatorClassError)
+        if self.stiffness.kind != self.kind:
+            raise SimulatorClassError(f"actuator.stiffness.kind must be the actuator's kind "
+                                      f"{self.kind!r} (got {self.stiffness.kind!r})")
 
 
 @dataclass(frozen=True)
@@ -254,6 +260,7 @@ class SimulatorClass:
             pilot_head_m=cab.pilot_head_m, actuator_force_rating_n=actuator.force_rating_n,
             actuator_velocity_rating_m_s=actuator.velocity_rating_m_s,
             cylinder_mass_kg=actuator.cylinder_mass_kg, rod_mass_kg=actuator.rod_mass_kg,
+            actuator_stiffness=actuator.stiffness,
             max_jacobian_condition=layout.max_jacobian_condition, symmetric_xz=True,
             description=f"start base of the {self.name} simulator class "
                         f"(models/data/simulators/{self.name}.toml): {self.description}",

@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from cuebench.bench.design.cache import StageOutput, StageResult
-from cuebench.bench.design.config import baseline_geometry
+from cuebench.bench.design.config import baseline_geometry, search_box
 from cuebench.bench.design.results import (
     BaselineFitResult,
     CodesignResult,
@@ -102,7 +102,7 @@ def pass_settings(config, budget: str) -> PassSettings:
     codesign = config.codesign
     return PassSettings(budget=budget, optimiser_iterations=codesign.optimiser_iterations,
                         population=codesign.population, seed=config.hexapod.seed,
-                        constraints=config.hexapod.constraints)
+                        constraints=config.hexapod.constraints, box=search_box(config))
 
 
 #: The trade-off's passes, by stroke, for the co-design (a pickle in the stage's folder).

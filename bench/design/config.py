@@ -37,6 +37,7 @@ from typing import Any
 
 from cuebench.bench.design.settings import DesignConfig, DesignConfigError
 from cuebench.models.geometry import BASELINE_PATH, HexapodGeometry, load_geometry
+from cuebench.models.optimisation import SearchBox, search_box_around
 from cuebench.models.simulator_class import SimulatorClass, resolve_simulator_class_path
 from cuebench.pilot.aircraft import resolve_aircraft_path
 from cuebench.pilot.maneuvers import load_maneuvers
@@ -60,6 +61,7 @@ __all__ = [
     "load_design_config",
     "merge_config",
     "quick_config",
+    "search_box",
 ]
 
 DATA_DIR = Path(__file__).parents[1] / "data"
@@ -146,6 +148,13 @@ def baseline_geometry(config: DesignConfig) -> HexapodGeometry:
     if setting == "simulator":
         return config.simulator.start_geometry()
     return load_geometry(BASELINE_PATH if setting == "baseline" else setting)
+
+
+def search_box(config: DesignConfig) -> SearchBox:
+    """The geometry search's box, around the design's start layout (its simulator class's
+    start base, or the baseline geometry it names): the same multiples of it for every
+    class (:mod:`models.search_box`)."""
+    return search_box_around(baseline_geometry(config))
 
 
 def _relative(reference: str, base_dir: Path, key: str, source: str) -> str:

@@ -71,7 +71,7 @@ from cuebench.bench.design.codesign_stages import (
     codesign_stage,
     tradeoff_stage,
 )
-from cuebench.bench.design.config import baseline_geometry
+from cuebench.bench.design.config import baseline_geometry, search_box
 from cuebench.bench.design.provenance import provenance
 from cuebench.bench.design.report import NOT_AVAILABLE, write_report
 from cuebench.bench.design.results import (
@@ -392,7 +392,7 @@ def _hexapod_stage(context: StageContext, directory: Path) -> StageOutput[Hexapo
         found = optimise_geometry(
             final, envelope, stroke_m=None, max_iterations=settings.max_iterations,
             population_size=settings.population, seed=settings.seed, designs=1,
-            progress=context.progress,
+            box=search_box(context.config), progress=context.progress,
         ).designs
         auto = found[0] if found else None
         if auto is not None:

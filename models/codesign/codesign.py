@@ -64,7 +64,13 @@ from dataclasses import dataclass, field
 from cuebench.models.base_dynamics import REQUIRED_CORRELATION, EnvelopeDynamics, envelope_dynamics
 from cuebench.models.cue_prediction import CuePredictor
 from cuebench.models.geometry import HexapodGeometry
-from cuebench.models.optimisation import DynamicConstraints, optimise_geometry, scaled_stroke
+from cuebench.models.optimisation import (
+    DynamicConstraints,
+    SearchBox,
+    optimise_geometry,
+    scaled_stroke,
+    search_box_around,
+)
 from cuebench.models.trajectory_feasibility import (
     DEFAULT_STROKE_MARGIN_FRACTION,
     ActuatorPeaks,
@@ -136,6 +142,9 @@ class PassSettings:
         Stroke kept free at each end with the whole room.
     constraints : DynamicConstraints
         The geometry search's dynamic constraints.
+    box : SearchBox, optional
+        The geometry search's box (:mod:`models.search_box`), around the loop's start
+        layout; by default around the loop's start base.
     """
 
     budget: str = "full"
@@ -145,6 +154,7 @@ class PassSettings:
     perception_weight: float = PERCEPTION_WEIGHT
     stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION
     constraints: DynamicConstraints = field(default_factory=DynamicConstraints)
+    box: SearchBox | None = None
 
 
 @dataclass(frozen=True)
@@ -291,6 +301,7 @@ def codesign_pass(aircraft, params: WashoutParameters, flights: Sequence[FlightR
                                    designs=GEOMETRY_CANDIDATES,
                                    constraints=settings.constraints,
                                    cue_fidelity=predictor,
+                                   box=settings.box or search_box_around(start_base or base),
                                    also=() if start_base is None or start_base == base
                                    else (start_base,)).designs
     chosen, rejected = None, 0
