@@ -6,13 +6,13 @@ flights (:func:`wright_flyer_flight_dir`) and the Wright Flyer quick design
 a copy. The tests that use the quick design run on one xdist worker (the
 ``xdist_group`` ``quick_design``, with ``--dist loadgroup`` from pyproject.toml), so it is
 designed once; the tests marked ``long`` are sent out first, so that the two workers end
-together.
+together. The tests on Dask share one local cluster (:func:`dask_scheduler`).
 """
 
 import fcntl
 import os
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,13 +55,17 @@ def pytest_configure(config):
 def pytest_collection_modifyitems(config, items):
     """Group the tests that use the quick design on one worker; long tests first."""
     for item in items:
-        if "quick_design" in getattr(item, "fixturenames", ()):
+        fixtures = getattr(item, "fixturenames", ())
+        if "quick_design" in fixtures:
             item.add_marker(pytest.mark.xdist_group("quick_design"))
+        elif "dask_scheduler" in fixtures:
+            item.add_marker(pytest.mark.xdist_group("dask"))
 
     def rank(item):
-        if item.get_closest_marker("xdist_group"):
-            return 0
-        return 1 if item.get_closest_marker("long") else 2
+        group = item.get_closest_marker("xdist_group")
+        if group:  # a group's tests in a row (without xdist too)
+            return 0, group.args[0] if group.args else group.kwargs.get("name", "")
+        return (1 if item.get_closest_marker("long") else 2), ""
 
     items.sort(key=rank)  # stable: the collection order within each rank
 
@@ -84,6 +88,47 @@ def shared_folder(tmp_path_factory, name: str, make: Callable[[Path], object]) -
             make(folder)
             (root / f"{name}.done").touch()
     return folder
+
+
+class _SharedCluster:
+    """A Dask ``LocalCluster`` of two worker processes (one thread each), started by the
+    first test that asks and closed after the last test in a row that uses it (an idle
+    cluster costs CPU: its heartbeats)."""
+
+    cluster = None
+
+    def address(self) -> str:
+        if self.cluster is None:
+            from dask.distributed import LocalCluster
+
+            self.cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                        dashboard_address=":0")
+        return self.cluster.scheduler_address
+
+    def close(self) -> None:
+        if self.cluster is not None:
+            self.cluster.close()
+            self.cluster = None
+
+
+_DASK = _SharedCluster()
+
+
+@pytest.fixture(scope="session")
+def dask_scheduler() -> Iterator[str]:
+    """The address of a Dask LocalCluster (two worker processes) shared by the tests that
+    run on Dask: they are one xdist group, run one after the other."""
+    try:
+        yield _DASK.address()
+    finally:
+        _DASK.close()
+
+
+def pytest_runtest_teardown(item, nextitem):
+    """Close the shared Dask cluster after the last test in a row that uses it."""
+    if "dask_scheduler" in item.fixturenames and (
+            nextitem is None or "dask_scheduler" not in nextitem.fixturenames):
+        _DASK.close()
 
 
 @pytest.fixture(scope="session")

@@ -158,15 +158,13 @@ def test_a_scenario_that_raises_leaves_a_complete_recording_with_the_fault(tmp_p
 
 
 @pytest.mark.long
-def test_campaign_reports_failures_and_goes_on_on_a_dask_local_cluster(tmp_path):
-    from dask.distributed import LocalCluster
-
+def test_campaign_reports_failures_and_goes_on_on_a_dask_local_cluster(tmp_path,
+                                                                       dask_scheduler):
     good = FaultScenario(Fault("loss-of-pressure", 1, 0.3), TrajectoryPhase("fast", 2.0))
     unguarded = dataclasses.replace(good, safety_enabled=False)
     outside = FaultScenario(Fault("runaway", 0, 0.3), TrajectoryPhase("late", 7.9))
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster:
-        results = run_campaign(GEOMETRY, TRAJECTORY, [good, outside, unguarded], SHORT,
-                               rrd_dir=tmp_path, scheduler=cluster.scheduler_address)
+    results = run_campaign(GEOMETRY, TRAJECTORY, [good, outside, unguarded], SHORT,
+                           rrd_dir=tmp_path, scheduler=dask_scheduler)
     assert [r.name for r in results] == [good.name, outside.name, unguarded.name]
     assert "lies outside the trajectory" in results[1].error
     assert results[0].error is None and results[0].passed, results[0].to_dict()

@@ -1,5 +1,6 @@
 """The whole integrated design, end to end, on reduced configurations."""
 
+import dataclasses
 import json
 import math
 import shutil
@@ -160,9 +161,27 @@ def test_rerun_is_cached_and_one_setting_redoes_only_its_dependants(quick_design
     assert set(status.values()) == {"cached"}
 
 
+def _smallest_budgets(config):
+    """``config`` with the smallest budgets that still run every stage: one stroke (the
+    co-design's first pass is the trade-off's, and the only one), one optimiser
+    generation of two, a two-point washout grid and 1 s verification runs."""
+    replace = dataclasses.replace
+    return replace(
+        config,
+        washout=replace(config.washout, grid_points=2),
+        hexapod=replace(config.hexapod, max_iterations=1, population=2),
+        codesign=replace(config.codesign, max_iterations=1, optimiser_iterations=1,
+                         population=2, strokes_m=config.codesign.strokes_m[:1]),
+        bench=replace(config.bench, verify_duration_s=1.0),
+    )
+
+
 @pytest.mark.long
 def test_second_aircraft_runs_end_to_end(tmp_path):
-    config = quick_config(load_design_config(DATA_DIR / "c172p_design.toml"), ("bank_and_turn",))
+    """Every stage runs for another aircraft (its budgets do not matter here: the smallest
+    ones that run every stage)."""
+    config = _smallest_budgets(quick_config(load_design_config(DATA_DIR / "c172p_design.toml"),
+                                            ("bank_and_turn",)))
     config_file = tmp_path / "c172p.json"
     config_file.write_text(json.dumps(parameters_to_mapping(config)))
     status = main(["design", "--config", str(config_file), "-o", str(tmp_path / "out"), "--quiet"])

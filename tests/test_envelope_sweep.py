@@ -94,7 +94,7 @@ def test_every_flight_peak_is_covered_by_the_sweep_at_the_matching_scale(flights
                     np.max(np.abs(f.velocity).max(axis=0) / ENVELOPE.max_velocity),
                     np.max(np.abs(f.acceleration).max(axis=0) / ENVELOPE.max_acceleration))
                 for f in followed)
-    sweep = sweep_envelope(GEOMETRY, ENVELOPE, QUICK_SWEEP, scale=scale, workers=2)
+    sweep = sweep_envelope(GEOMETRY, ENVELOPE, QUICK_SWEEP, scale=scale, workers=1)
     assert sweep.scale == scale
     for flight in followed:
         peaks = trajectory_member_peaks(GEOMETRY, flight.t_s, flight.pose, flight.velocity)
@@ -104,7 +104,7 @@ def test_every_flight_peak_is_covered_by_the_sweep_at_the_matching_scale(flights
 
 @pytest.mark.long
 def test_cli_sweeps_the_reachable_envelope_and_says_so(tmp_path, capsys):
-    status = main(["loads", "--quick", "--json", "--workers", "2", "--rrd-dir", str(tmp_path)])
+    status = main(["loads", "--quick", "--json", "--workers", "1", "--rrd-dir", str(tmp_path)])
     out = json.loads(capsys.readouterr().out)
     k = workspace_objective(GEOMETRY, ENVELOPE).objective
     # The shipped design reaches k ≈ 0.11 of the envelope: the sweep is scaled and says so.

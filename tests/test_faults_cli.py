@@ -54,17 +54,13 @@ def test_fault_time_outside_the_run_and_file_errors(flights, tmp_path, capsys):
 
 @pytest.mark.long
 def test_small_campaign_on_a_dask_cluster_prints_json_and_one_rrd_per_scenario(
-        flights, tmp_path, capsys):
-    from dask.distributed import LocalCluster
-
+        flights, tmp_path, capsys, dask_scheduler):
     faults = tmp_path / "faults.json"
     faults.write_text(json.dumps({"faults": [
         {"type": "runaway", "leg": 4, "time_s": 0.4, "direction": -1}]}))
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as cluster:
-        status = main(["faults", "--geometry", "baseline", "--flights", str(flights),
-                       "--faults", str(faults), "--json", "--rrd-dir", str(tmp_path / "rrd"),
-                       "--scheduler", cluster.scheduler_address,
-                       "--cache-dir", str(tmp_path / "cache")])
+    status = main(["faults", "--geometry", "baseline", "--flights", str(flights),
+                   "--faults", str(faults), "--json", "--rrd-dir", str(tmp_path / "rrd"),
+                   "--scheduler", dask_scheduler, "--cache-dir", str(tmp_path / "cache")])
     report = json.loads(capsys.readouterr().out)
     names = [s["name"] for s in report["scenarios"]]
     assert names == ["runaway-leg4--fast-safe", "runaway-leg4--far-safe",

@@ -21,12 +21,8 @@ def test_local_runs_every_task_and_reports_failures(workers):
     _check(run_parallel(math.sqrt, ITEMS, workers=workers))
 
 
-def test_dask_local_cluster_runs_every_task_and_reports_failures():
-    from dask.distributed import LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=":0") as cluster:
-        _check(run_parallel(math.sqrt, ITEMS, scheduler=cluster.scheduler_address))
+def test_dask_local_cluster_runs_every_task_and_reports_failures(dask_scheduler):
+    _check(run_parallel(math.sqrt, ITEMS, scheduler=dask_scheduler))
 
 
 def test_unreachable_scheduler_is_an_input_error():
