@@ -20,6 +20,7 @@ always admissible.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,7 +98,20 @@ def adapt_weights(
     pilot : PilotModel, optional
         Defaults to ``aircraft.pilot``; its ``sensitivity_peak_bound`` is the
         robustness bound.
+
+    The result is memoised for hashable arguments (a design adapts the real-flight
+    pilot and the CW2 simulator pilot again in every stage that reports them).
     """
+    try:
+        hash((aircraft, pilot, cueing))
+    except TypeError:  # e.g. a measured cueing holding arrays: adapted each time
+        return _adapt(aircraft, axis, task, feedback, pilot, cueing)
+    return _memoised_adapt(aircraft, axis, task, feedback, pilot, cueing)
+
+
+def _adapt(aircraft: Aircraft, axis: str, task: str, feedback: str, pilot: PilotModel | None,
+           cueing: MotionCueing | None) -> Adaptation:
+    """:func:`adapt_weights`."""
     require_axis(axis)
     require_task(task)
     require_feedback(feedback)
@@ -156,3 +170,6 @@ def adapt_weights(
     weights = PilotWeights(*full(np.clip(best.x, 0.0, WEIGHT_BOUND)))
     metrics = evaluate_loop(aircraft, axis, task, weights, pilot=pilot, cueing=cueing)
     return Adaptation(axis, task, feedback, weights, metrics)
+
+
+_memoised_adapt = functools.lru_cache(maxsize=256)(_adapt)

@@ -8,6 +8,7 @@ signals of each axis × task. Another aircraft is another file, not code.
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -121,7 +122,9 @@ class Aircraft:
 
     def unstable_pole_count(self, axis: str) -> int:
         """Number of poles of H_c in the closed right half-plane."""
-        return int(np.sum(np.real(self.transfer_function(axis).poles()) >= 0.0))
+        require_axis(axis)
+        return _unstable_pole_count(getattr(self, f"{axis}_numerator"),
+                                    getattr(self, f"{axis}_denominator"))
 
     def modes(self, axis: str) -> list[dict[str, float | bool]]:
         """The poles of ``axis`` as modes, one per real pole or complex pair.
@@ -149,6 +152,14 @@ class Aircraft:
     def frequency_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
         """Complex H_c(jω) of ``axis`` at ``omega_rad_s`` (Fig. 9)."""
         return np.asarray(self.transfer_function(axis)(1j * np.asarray(omega_rad_s, float)))
+
+
+@functools.lru_cache(maxsize=64)
+def _unstable_pole_count(numerator: tuple[float, ...], denominator: tuple[float, ...]) -> int:
+    """Poles of num/den in the closed right half-plane (once per polynomial: every loop
+    evaluation asks)."""
+    poles = control.tf(list(numerator), list(denominator)).poles()
+    return int(np.sum(np.real(poles) >= 0.0))
 
 
 def load_aircraft(path_or_name: str | os.PathLike[str] | None = None) -> Aircraft:

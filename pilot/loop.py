@@ -42,6 +42,7 @@ and reported with the metrics; ``pilot.adaptation`` bounds it.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -147,8 +148,7 @@ class LoopResponse:
         pilot = aircraft.pilot if pilot is None else pilot
         self.omega = np.asarray(omega, dtype=float)
         s = 1j * self.omega
-        ch = pilot.channel_responses(self.omega)
-        self.hc = aircraft.frequency_response(axis, self.omega)
+        self.hc, ch = _fixed_responses(aircraft, axis, pilot, self.omega.tobytes())
         if cueing is None:
             self.delay = np.ones_like(s)
             self.felt = np.ones_like(s)
@@ -181,6 +181,21 @@ class LoopResponse:
         """1 + H_i·D·H_c·Σ W_i·channel_i (both tasks), shape (..., n_omega)."""
         w = np.asarray(weights, dtype=float)[..., None, :]
         return 1.0 + np.sum(w * self._loop_channels, axis=-1)
+
+
+@functools.lru_cache(maxsize=64)
+def _fixed_responses(aircraft: Aircraft, axis: str, pilot: PilotModel, omega: bytes
+                     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """H_c(jω) of ``axis`` and the pilot's channel responses on the grid ``omega`` (the
+    float64 bytes of ω): the parts of a loop that no cueing changes, computed once per
+    aircraft, pilot and grid (a tuning evaluates thousands of loops on the same four
+    grids). The arrays are read-only."""
+    grid = np.frombuffer(omega, dtype=float)
+    hc = aircraft.frequency_response(axis, grid)
+    channels = pilot.channel_responses(grid)
+    for array in (hc, *channels.values()):
+        array.flags.writeable = False
+    return hc, channels
 
 
 def _encirclements(values: np.ndarray) -> np.ndarray:

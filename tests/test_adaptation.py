@@ -11,6 +11,8 @@ from cuebench.pilot.loop import LoopResponse, evaluate_loop
 from cuebench.pilot.paper_table import paper_row
 from cuebench.pilot.pilot_model import WEIGHT_BOUND, PilotParameterError, PilotWeights
 from cuebench.pilot.tasks import AXES, TASKS
+from cuebench.washout.washout_parameters import load_washout_parameters
+from cuebench.washout.washout_tuning import washout_cueing
 
 
 @pytest.fixture(scope="module")
@@ -146,6 +148,28 @@ def test_cueing_frees_all_three_weights(flyer):
     sim = adapt_weights(flyer, "roll", "disturbance", "visual", cueing=Perfect())
     # Perfect cueing without delay is real flight: the same optimum.
     np.testing.assert_allclose(sim.weights.array, real.weights.array, atol=0.02)
+
+
+def test_an_unhashable_cueing_is_adapted_as_a_hashable_one(flyer):
+    """adapt_weights memoises hashable arguments; a cueing that cannot be hashed (an
+    unfrozen dataclass) is adapted each time, to the same result."""
+    cw2 = washout_cueing(load_washout_parameters(), "maneuver")
+
+    @dataclasses.dataclass
+    class Unhashable:
+        inner: object
+        simulation_delay_s: float
+
+        def attitude_response(self, axis, omega_rad_s):
+            return self.inner.attitude_response(axis, omega_rad_s)
+
+    unhashable = Unhashable(cw2, cw2.simulation_delay_s)
+    with pytest.raises(TypeError):
+        hash(unhashable)
+    memoised = adapt_weights(flyer, "pitch", "maneuver", "visual-motion", cueing=cw2)
+    assert adapt_weights(flyer, "pitch", "maneuver", "visual-motion", cueing=cw2) is memoised
+    direct = adapt_weights(flyer, "pitch", "maneuver", "visual-motion", cueing=unhashable)
+    assert direct == memoised
 
 
 def test_unknown_feedback_is_named(flyer):

@@ -182,6 +182,29 @@ def _discrete_channel(transfer_functions, prewarp_rad_s: float, dt_s: float):
             np.asarray(discrete.C), np.asarray(discrete.D)[:, 0])
 
 
+@functools.lru_cache(maxsize=1024)
+def _discrete_block(channel, dt_s: float, omega_rad_s: float = 0.0):
+    """(A, B, C, D, S) of one block of :func:`discrete_coefficients`: a translational or
+    rotational channel, a tilt coordination, or the command smoothing at ``omega_rad_s``.
+
+    Once per block (a tuning step changes some channels and not others, and the command
+    smoothing's eight blocks have three natural frequencies).
+    """
+    if isinstance(channel, TranslationalChannel):
+        tfs, prewarp = translational_transfer_functions(channel), channel.omega_hp_rad_s
+    elif isinstance(channel, RotationalChannel):
+        tfs, prewarp = rotational_transfer_functions(channel), channel.omega_hp_rad_s
+    elif isinstance(channel, TiltCoordination):
+        tfs, prewarp = [tilt_transfer_function(channel)], channel.omega_lp_rad_s
+    else:
+        s = control.tf("s")
+        tf = command_smoothing_transfer_function(channel, omega_rad_s)
+        tfs, prewarp = [tf, tf * s, tf * s**2], omega_rad_s
+    ad, bd, cd, dd = _discrete_channel(tfs, prewarp, dt_s)
+    steady = np.linalg.solve(np.eye(ad.shape[0]) - ad, bd)
+    return ad, bd, cd, dd, steady
+
+
 @functools.lru_cache(maxsize=64)
 def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, np.ndarray]:
     """Padded state-space arrays of the linear blocks, for the kernel (read-only, cached).
@@ -192,28 +215,22 @@ def discrete_coefficients(params: WashoutParameters, dt_s: float) -> dict[str, n
     rotation φ, θ, ψ (output, rate, acceleration), zero when the set has none.
     ``S`` (16, 3) is the steady state per unit constant input, (I − A)⁻¹·B.
     """
-    blocks = [
-        (translational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.translational
-    ] + [
-        (rotational_transfer_functions(ch), ch.omega_hp_rad_s) for ch in params.rotational
-    ] + [([tilt_transfer_function(tilt)], tilt.omega_lp_rad_s) for tilt in params.tilt]
+    blocks = [(channel, 0.0) for channel in (*params.translational, *params.rotational,
+                                              *params.tilt)]
     smoothing = params.command_smoothing
     if smoothing is not None:
-        s = control.tf("s")
         for omega, count in ((smoothing.translation_omega_rad_s, 3),
                              (smoothing.tilt_omega_rad_s, 2), (smoothing.rotation_omega_rad_s, 3)):
-            tf = command_smoothing_transfer_function(smoothing, omega)
-            blocks += [([tf, tf * s, tf * s**2], omega)] * count
+            blocks += [(smoothing, omega)] * count
     a = np.zeros((_N_CHANNELS, _N_STATES, _N_STATES))
     b = np.zeros((_N_CHANNELS, _N_STATES))
     c = np.zeros((_N_CHANNELS, 3, _N_STATES))
     d = np.zeros((_N_CHANNELS, 3))
     steady = np.zeros((_N_CHANNELS, _N_STATES))
-    for i, (tfs, prewarp) in enumerate(blocks):
-        ad, bd, cd, dd = _discrete_channel(tfs, prewarp, dt_s)
+    for i, (channel, omega) in enumerate(blocks):
+        ad, bd, cd, dd, st = _discrete_block(channel, dt_s, omega)
         n, m = ad.shape[0], cd.shape[0]
-        a[i, :n, :n], b[i, :n], c[i, :m, :n], d[i, :m] = ad, bd, cd, dd
-        steady[i, :n] = np.linalg.solve(np.eye(n) - ad, bd)
+        a[i, :n, :n], b[i, :n], c[i, :m, :n], d[i, :m], steady[i, :n] = ad, bd, cd, dd, st
     for array in (a, b, c, d, steady):
         array.flags.writeable = False
     return {"A": a, "B": b, "C": c, "D": d, "S": steady}

@@ -25,8 +25,8 @@ nonlinear and left out: small-signal analysis, as in the paper.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
-from functools import cached_property
 
 import control
 import numpy as np
@@ -65,25 +65,6 @@ class WashoutCueing:
         require_range("simulation_delay_s", self.simulation_delay_s, 0.0, 1.0,
                       error=WashoutParameterError)
 
-    @cached_property
-    def _transfer_functions(self) -> dict[str, control.TransferFunction]:
-        p = self.params
-        tilt_pitch, tilt_roll = (tilt_transfer_function(t) for t in (p.tilt_pitch, p.tilt_roll))
-        rotation_pitch, rotation_roll = (rotational_transfer_functions(r)[1]
-                                         for r in (p.pitch, p.roll))
-        smoothing = p.command_smoothing
-        if smoothing is not None:
-            tilt = command_smoothing_transfer_function(smoothing, smoothing.tilt_omega_rad_s)
-            rotation = command_smoothing_transfer_function(smoothing,
-                                                           smoothing.rotation_omega_rad_s)
-            tilt_pitch, tilt_roll = tilt_pitch * tilt, tilt_roll * tilt
-            rotation_pitch, rotation_roll = rotation_pitch * rotation, rotation_roll * rotation
-        pitch = p.pitch.gain * rotation_pitch + p.surge.gain * tilt_pitch
-        roll = p.roll.gain * rotation_roll
-        if self.roll_tilt_coordination:
-            roll = roll + p.sway.gain * tilt_roll
-        return {"pitch": pitch, "roll": roll}
-
     def attitude_response(self, axis: str, omega_rad_s: np.ndarray) -> np.ndarray:
         """Complex simulator attitude / aircraft attitude at ``omega_rad_s`` [rad/s].
 
@@ -91,6 +72,29 @@ class WashoutCueing:
         ----------
         axis : {'pitch', 'roll'}
         """
-        if axis in ("pitch", "roll"):
-            return self._transfer_functions[axis](1j * np.asarray(omega_rad_s, dtype=float))
-        raise WashoutParameterError(f"axis must be 'pitch' or 'roll' (got {axis!r})")
+        if axis not in ("pitch", "roll"):
+            raise WashoutParameterError(f"axis must be 'pitch' or 'roll' (got {axis!r})")
+        tilt = axis == "roll" and self.roll_tilt_coordination
+        return _attitude_transfer_function(self.params, axis, tilt)(
+            1j * np.asarray(omega_rad_s, dtype=float))
+
+
+@functools.lru_cache(maxsize=256)
+def _attitude_transfer_function(params: WashoutParameters, axis: str,
+                                tilt: bool) -> control.TransferFunction:
+    """θ_sim/θ or φ_sim/φ of ``params`` (module docstring), the roll's with its tilt path
+    when ``tilt``: once per set and axis (a tuning evaluates each set's loops in both
+    tasks, and python-control's algebra costs milliseconds)."""
+    p, smoothing = params, params.command_smoothing
+    rotation = rotational_transfer_functions(getattr(p, axis))[1]
+    if smoothing is not None:
+        rotation = rotation * command_smoothing_transfer_function(
+            smoothing, smoothing.rotation_omega_rad_s)
+    response = getattr(p, axis).gain * rotation
+    if axis == "roll" and not tilt:
+        return response
+    coordination = tilt_transfer_function(p.tilt_pitch if axis == "pitch" else p.tilt_roll)
+    if smoothing is not None:
+        coordination = coordination * command_smoothing_transfer_function(
+            smoothing, smoothing.tilt_omega_rad_s)
+    return response + (p.surge if axis == "pitch" else p.sway).gain * coordination
