@@ -11,6 +11,7 @@ import contextlib
 import multiprocessing
 import multiprocessing.context
 import signal
+import sys
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -26,15 +27,19 @@ def worker_context(preload: str | None = None) -> multiprocessing.context.BaseCo
     """The multiprocessing context of cuebench's worker processes: a forkserver.
 
     Its workers start from a clean interpreter (no inherited threads or OpenGL/rerun
-    state), forked from one server per process. The first call that names a module to
-    ``preload`` (the module of the function the workers run, which each worker would
-    import anyway: MuJoCo, numba kernels, scipy) has the server import it once, so that
-    its workers start in milliseconds instead of importing it each.
+    state), forked from one server per process. The server starts with the first pool
+    and imports, once, every cuebench module this process has imported by then, and
+    ``preload`` (the module of the function the workers run): each worker would import
+    them anyway (MuJoCo, numba kernels, scipy), so that the workers of every later pool
+    (a design's trade-off, then its fault campaign and loads sweep) start in
+    milliseconds instead of importing them each.
     """
     context = multiprocessing.get_context("forkserver")
-    if preload is not None and not _FORKSERVER_STARTED:
+    if not _FORKSERVER_STARTED:
         _FORKSERVER_STARTED.append(True)
-        context.set_forkserver_preload(["__main__", preload])
+        imported = sorted(name for name in sys.modules if name.startswith("cuebench."))
+        context.set_forkserver_preload(
+            ["__main__", *imported, *([] if preload is None else [preload])])
     return context
 
 
