@@ -478,6 +478,13 @@ class FaultHook(Hook):
         self.isolated = isolated
         self.onset_logged = False
         self.frozen_m = np.zeros(LEG_COUNT)
+        # What the sensors read depends on the time alone (and the lengths and frozen
+        # readings, which change only with it): kept, as the safety system reads them twice
+        # a period.
+        self._readings: tuple[float, np.ndarray] | None = None
+        self._pressures = (np.ones(LEG_COUNT), actuator_pressure_fractions(fault, fault.time_s))
+        for pressures in self._pressures:
+            pressures.setflags(write=False)
 
     def before_step(self, physics: BenchPhysics) -> None:
         fault, now = self.fault, physics.time_s + 1e-9
@@ -487,6 +494,7 @@ class FaultHook(Hook):
             self.onset_logged = True
             physics.record_event("fault", f"{fault.name} sets in")
             self.frozen_m = physics.leg_lengths_m().copy()
+            self._readings = None
             for leg, scale in force_scales(fault).items():
                 physics.set_actuator_force_scale(leg, scale)
         for part in components(fault):
@@ -503,14 +511,16 @@ class FaultHook(Hook):
     def length_readings(self, physics: BenchPhysics) -> np.ndarray:
         """The leg lengths the controller's transducers read now (6,) [m]: a failed
         transducer reads wrong, isolated or not."""
-        return sensor_readings(self.fault, physics.time_s - physics.timestep_s + 1e-9,
-                               physics.leg_lengths_m(), self.frozen_m)
+        now = physics.time_s
+        if self._readings is None or self._readings[0] != now:
+            self._readings = (now, sensor_readings(self.fault, now - physics.timestep_s + 1e-9,
+                                                   physics.leg_lengths_m(), self.frozen_m))
+        return self._readings[1].copy()
 
     def supply_pressure(self, physics: BenchPhysics) -> float:
         """The supply pressure over its nominal value."""
         return supply_pressure_fraction(self.fault, physics.time_s - physics.timestep_s + 1e-9)
 
     def actuator_pressures(self, physics: BenchPhysics) -> np.ndarray:
-        """The supply pressure at each actuator over its nominal value (6,)."""
-        return actuator_pressure_fractions(self.fault,
-                                           physics.time_s - physics.timestep_s + 1e-9)
+        """The supply pressure at each actuator over its nominal value (6,), read-only."""
+        return self._pressures[self.fault.is_active(physics.time_s - physics.timestep_s + 1e-9)]

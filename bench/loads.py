@@ -21,6 +21,9 @@ from cuebench.models.kinematics import GRAVITY_M_S2, platform_rotation
 __all__ = ["BenchDivergedError", "MemberLoads", "cab_acceleration", "head_acceleration"]
 
 _GRAVITY = np.array([0.0, 0.0, GRAVITY_M_S2])
+#: MuJoCo's constraint type of a joint limit, as a plain int (comparing an array with the
+#: enum itself costs some 60 µs).
+_LIMIT_JOINT = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)
 
 
 def cab_acceleration(rotation: np.ndarray, specific_force_m_s2: np.ndarray) -> np.ndarray:
@@ -51,8 +54,9 @@ class MemberLoads(Hook):
         self.cushion_n = np.zeros((capacity, names.LEG_COUNT))
         #: The joint reaction forces of each period, at the base and at the platform
         #: (capacity, 6, 3) [N] (:meth:`BenchPhysics.joint_reaction_forces_n`).
-        self.base_reactions_n = np.zeros((capacity, names.LEG_COUNT, 3))
-        self.platform_reactions_n = np.zeros((capacity, names.LEG_COUNT, 3))
+        self._reactions = np.zeros((capacity, 2, names.LEG_COUNT, 3))
+        self.base_reactions_n = self._reactions[:, 0]
+        self.platform_reactions_n = self._reactions[:, 1]
         self.count = 0
 
     @property
@@ -69,14 +73,13 @@ class MemberLoads(Hook):
         k = self.count
         if k < self.cushion_n.shape[0]:
             d = physics.data
-            rows = np.flatnonzero(
-                d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT
-            )
-            legs = self._leg_of_joint[d.efc_id[rows]]
-            mine = legs >= 0
-            np.add.at(self.cushion_n[k], legs[mine], np.abs(d.efc_force[rows[mine]]))
-            self.base_reactions_n[k], self.platform_reactions_n[k] = \
-                physics.joint_reaction_forces_n()
+            if d.nl:  # joint-limit rows exist only while a slide is at its cushion
+                rows = np.flatnonzero(d.efc_type[: d.nefc] == _LIMIT_JOINT)
+                legs = self._leg_of_joint[d.efc_id[rows]]
+                mine = legs >= 0
+                self.cushion_n[k] = np.bincount(legs[mine], np.abs(d.efc_force[rows[mine]]),
+                                                minlength=names.LEG_COUNT)
+            physics.joint_reaction_forces_n(out=self._reactions[k])
             self.count = k + 1
         if not physics.is_finite():
             raise BenchDivergedError(f"the simulation diverged at t = {physics.time_s:.3f} s")

@@ -29,7 +29,8 @@ Actuator faults
     ``set_leg_damping(leg, damping_n_s_m)`` sets the slide's passive damping
     (e.g. the orifice damping of a depressurised cylinder); ``nominal_leg_damping_n_s_m``;
     ``set_length_feedback_error(leg, error_m)`` makes one servo close its loop on a
-    length reading off by ``error_m`` (a failed transducer; cleared by the force scale).
+    length reading off by ``error_m`` (a failed transducer; cleared by the force scale);
+    ``set_length_feedback_errors(legs, errors_m)`` several at once.
 Loads and cues
     ``joint_reaction_forces_n()`` → (base (6, 3), platform (6, 3)): the force
     the base exerts on each cylinder (force sensor at the base joint) and the
@@ -38,8 +39,9 @@ Loads and cues
     (0, 0, −9.81); ``pilot_head_angular_rate()`` (3,) [rad/s], platform axes.
 Platform and health
     ``platform_pose()`` (6,) relative to neutral (x, y, z, φ, θ, ψ);
-    ``constraint_violation_m()`` (6,) distance between each rod end and its
-    platform joint; ``warning_counts()`` {MuJoCo warning name: count};
+    ``joint_distances_m()`` (6,) base joint to platform joint, the leg lengths
+    of the platform's pose; ``constraint_violation_m()`` (6,) distance between
+    each rod end and its platform joint; ``warning_counts()`` {MuJoCo warning name: count};
     ``is_finite()``; ``events`` list of :class:`BenchEvent` and
     ``record_event(kind, message)`` (faults and monitors log here; the
     recording shows them).
@@ -74,9 +76,12 @@ __all__ = ["BenchEvent", "BenchPhysics", "BenchPhysicsError", "worker_bench"]
 
 
 def _index(indices: np.ndarray) -> np.ndarray | slice:
-    """A slice when the indices are consecutive (cheaper per call than fancy indexing)."""
-    if np.array_equal(indices, np.arange(indices[0], indices[0] + indices.size)):
-        return slice(int(indices[0]), int(indices[0]) + indices.size)
+    """A slice when the indices are evenly spaced, increasing (cheaper per call than fancy
+    indexing; a view, not a copy)."""
+    start = int(indices[0])
+    step = int(indices[1]) - start if indices.size > 1 else 1
+    if step > 0 and np.array_equal(indices, start + step * np.arange(indices.size)):
+        return slice(start, start + step * indices.size, step)
     return indices
 
 
@@ -138,7 +143,9 @@ class BenchPhysics:
         self._force_idx = self._sensor_indices(names.LEG_FORCE_SENSORS)
         self._length_idx = self._sensor_indices(names.LEG_LENGTH_SENSORS)
         self._velocity_idx = self._sensor_indices(names.LEG_VELOCITY_SENSORS)
-        self._base_reaction_idx = self._sensor_indices(names.LEG_BASE_REACTION_SENSORS)
+        self._base_reactions = _index(self._sensor_indices(names.LEG_BASE_REACTION_SENSORS))
+        self._base_frames = _index(self._base_sites)
+        self._platform_joints = _index(self._platform_sites)
         self._accel = self.sensor_slices[names.PILOT_HEAD_ACCELEROMETER]
         self._gyro = self.sensor_slices[names.PILOT_HEAD_GYRO]
         self._neutral_key = m.key(names.NEUTRAL_KEYFRAME).id
@@ -271,9 +278,14 @@ class BenchPhysics:
         The force law kp (s − L) − kv L̇ becomes kp (s − L − e) − kv L̇: the bias gets
         −kp e at the current force scale. :meth:`set_actuator_force_scale` clears it.
         """
-        leg = self._leg(leg)
-        a = self._actuator_ids[leg]
-        self.model.actuator_biasprm[a, 0] = -self.model.actuator_gainprm[a, 0] * float(error_m)
+        self.set_length_feedback_errors((leg,), (float(error_m),))
+
+    def set_length_feedback_errors(self, legs, errors_m) -> None:
+        """:meth:`set_length_feedback_error` of several legs at once (sequences alike long)."""
+        a = self._actuator_ids[[self._leg(leg) for leg in legs]]
+        model = self.model
+        model.actuator_biasprm[a, 0] = -model.actuator_gainprm[a, 0] * np.asarray(
+            errors_m, dtype=np.float64)
 
     def set_leg_damping(self, leg: int, damping_n_s_m: float) -> None:
         """Set the passive viscous damping of one leg's slide [N s/m]."""
@@ -282,24 +294,29 @@ class BenchPhysics:
         self.model.dof_damping[self._slide_dof[leg]] = damping
 
     # Loads and cues ---------------------------------------------------------------------
-    def joint_reaction_forces_n(self) -> tuple[np.ndarray, np.ndarray]:
+    def joint_reaction_forces_n(self, out: np.ndarray | None = None
+                                ) -> tuple[np.ndarray, np.ndarray]:
         """Forces on the legs at the base joints and at the platform joints, (6, 3) each [N].
 
         ``base``: the force the base exerts on each cylinder; ``platform``: the
-        force the platform exerts on each rod. Base frame, aviation axes.
+        force the platform exerts on each rod. Base frame, aviation axes. ``out``
+        (2, 6, 3), if given, receives them (base, platform), without allocating a result.
         """
         d = self.data
-        local = d.sensordata[self._base_reaction_idx].reshape(6, 3)
-        frames = d.site_xmat[self._base_sites].reshape(6, 3, 3)
+        out = np.zeros((2, 6, 3)) if out is None else out
+        local = d.sensordata[self._base_reactions].reshape(6, 3)
+        frames = d.site_xmat[self._base_frames].reshape(6, 3, 3)
         # The force sensor on the cylinder's base site: the base's force on the cylinder.
-        base = np.einsum("nij,nj->ni", frames, local)
-        platform = np.zeros((6, 3))
-        # Each connect constraint has three rows (x, y, z); efc_force acts on object 1
-        # (the rod end) along +(p1 − p2).
-        rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        groups = rows.reshape(-1, 3)
-        platform[self._leg_of_equality[d.efc_id[groups[:, 0]]]] = d.efc_force[groups]
-        return vector_to_mujoco(base), vector_to_mujoco(platform)
+        np.einsum("nij,nj->ni", frames, local, out=out[0])
+        # MuJoCo puts the equality constraints' rows first (d.ne of them); each connect
+        # constraint has three (x, y, z), and efc_force acts on object 1 (the rod end)
+        # along +(p1 − p2).
+        connects = self._leg_of_equality[d.efc_id[: d.ne : 3]]
+        if connects.size != 6:
+            out[1] = 0.0
+        out[1, connects] = d.efc_force[: d.ne].reshape(-1, 3)
+        vector_to_mujoco(out, out=out)
+        return out[0], out[1]
 
     def pilot_head_specific_force(self) -> np.ndarray:
         """Specific force at the pilot's head (3,) [m/s²], platform axes; at rest (0, 0, −g)."""
@@ -318,6 +335,13 @@ class BenchPhysics:
         rotation = rotation_to_mujoco(d.xmat[self._platform].reshape(3, 3))
         return np.concatenate([position, euler_from_matrix(rotation)])
 
+    def joint_distances_m(self) -> np.ndarray:
+        """Distance from each base joint to its platform joint (6,) [m], as MuJoCo's forward
+        kinematics places the platform: the leg lengths of the platform's pose."""
+        sites = self.data.site_xpos
+        legs = sites[self._platform_joints] - sites[self._base_frames]
+        return np.sqrt(np.add.reduce(legs * legs, axis=1))  # np.linalg.norm's sum, faster
+
     def constraint_violation_m(self) -> np.ndarray:
         """Distance between each rod end and its platform joint (6,) [m]."""
         d = self.data
@@ -326,11 +350,8 @@ class BenchPhysics:
 
     def warning_counts(self) -> dict[str, int]:
         """MuJoCo warnings raised since the last reset, by name (only non-zero ones)."""
-        return {
-            mujoco.mjtWarning(i).name: int(w.number)
-            for i, w in enumerate(self.data.warning)
-            if w.number
-        }
+        numbers = self.data.warning.number
+        return {mujoco.mjtWarning(i).name: int(numbers[i]) for i in np.flatnonzero(numbers)}
 
     def is_finite(self) -> bool:
         """Whether positions, velocities, setpoints and forces are all finite."""

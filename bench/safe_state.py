@@ -214,6 +214,9 @@ class SafetyResponse:
         self.profile: ParkProfile | None = None
         #: Every plan, (trip, profile), in order: a second trip plans the response again.
         self.plans: list[tuple[Trip, ParkProfile]] = []
+        #: The set-points last asked for, by time (the safety system asks for each instant
+        #: twice: before a period, as its command, and after it, to check the legs).
+        self._setpoints: dict[float, np.ndarray] = {}
 
     @property
     def first_trip(self) -> Trip | None:
@@ -261,17 +264,25 @@ class SafetyResponse:
             )
         self.target_lengths_m = np.asarray(self.profile.target_m)
         self.plans.append((trip, self.profile))
+        self._setpoints.clear()
 
     def setpoints_m(self, time_s: float) -> np.ndarray:
         """The response's set-points [m] at run time ``time_s`` (after :meth:`engage`), from
-        the plan in force then."""
+        the plan in force then; read-only."""
         if not self.plans:
             raise RuntimeError("the safety response is not engaged")
+        if (known := self._setpoints.get(time_s)) is not None:
+            return known
         trip, profile = self.plans[0]
         for later_trip, later_profile in self.plans[1:]:
             if later_trip.time_s < time_s - 1e-12:
                 trip, profile = later_trip, later_profile
-        return profile.position(time_s - trip.time_s)
+        setpoints = profile.position(time_s - trip.time_s)
+        setpoints.setflags(write=False)
+        if len(self._setpoints) >= 4:
+            self._setpoints.clear()
+        self._setpoints[time_s] = setpoints
+        return setpoints
 
 
 @functools.lru_cache(maxsize=8)

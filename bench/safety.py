@@ -283,6 +283,7 @@ class SafetyMonitor:
         #: How long each monitor's condition has held, per leg (a base monitor's on all).
         self._held_s = np.zeros((len(SENSOR_MONITORS), 6))
         self._values = np.zeros((len(SENSOR_MONITORS), 6))
+        self._exceeded = np.zeros((len(SENSOR_MONITORS), 6), dtype=bool)
         self._confirmed_s = params.confirmation_time_s + self._dt - 1e-12
         self._filtered_acceleration: float | None = None
         self.trip: Trip | None = None
@@ -333,9 +334,14 @@ class SafetyMonitor:
         values[6] = 1.0 - supply_pressure_fraction
         values[7] = 0.0 if actuator_pressure_fractions is None else (
             1.0 - np.asarray(actuator_pressure_fractions, dtype=np.float64))
-        exceeded = ~(values <= self._limits)  # NaN counts as exceeded
-        # The first exceeding sample counts as held for one period.
+        exceeded = self._exceeded
+        np.less_equal(values, self._limits, out=exceeded)
+        np.logical_not(exceeded, out=exceeded)  # NaN counts as exceeded
         held = self._held_s
+        if not exceeded.any():  # the common case: every condition clear, no timer runs
+            held.fill(0.0)
+            return None
+        # The first exceeding sample counts as held for one period.
         held[:] = np.where(exceeded, held + self._dt, 0.0)
         tripped = (held >= self._confirmed_s).any(axis=1)
         if not tripped.any():

@@ -84,14 +84,14 @@ class SafetyHook(Hook):
         self.isolated = isolated
         #: The isolated legs that cannot be moved (stuck, or an untrusted transducer).
         self.immobile: set[int] = set()
-        self._disagree_s = np.zeros(names.LEG_COUNT)
+        self._disagree_s = [0.0] * names.LEG_COUNT
         self._platform = physics.model.body(names.PLATFORM_BODY).id
-        self._platform_sites = [physics.model.site(n).id for n in names.LEG_PLATFORM_SITES]
-        self._base_sites = [physics.model.site(n).id for n in names.LEG_BASE_SITES]
         self._act = np.array([physics.model.actuator(n).actadr[0] for n in names.LEG_ACTUATORS])
         self._watched: Trip | None = None
-        self._astray_s = np.zeros(names.LEG_COUNT)
+        self._astray_s = [0.0] * names.LEG_COUNT
         self._applied = np.zeros(names.LEG_COUNT)
+        #: The locked legs whose transducer errors the hold has cleared.
+        self._unmetered: list[int] | None = None
 
     @property
     def trip(self) -> Trip | None:
@@ -117,10 +117,14 @@ class SafetyHook(Hook):
         park), on nothing while it is locked (a hold)."""
         if self.sensors is None or not self.isolated:
             return
-        error = self.sensors.length_readings(physics) - physics.leg_lengths_m()
-        for leg in self.isolated:
-            physics.set_length_feedback_error(
-                leg, 0.0 if self.response.state == "hold" else float(error[leg]))
+        legs = sorted(self.isolated)
+        if self.response.state != "hold":
+            errors = self.sensors.length_readings(physics) - physics.leg_lengths_m()
+            physics.set_length_feedback_errors(legs, errors[legs])
+            self._unmetered = None
+        elif self._unmetered != legs:  # a hold is final: its legs' errors cleared once
+            physics.set_length_feedback_errors(legs, np.zeros(len(legs)))
+            self._unmetered = legs
 
     def _readings(self, physics: BenchPhysics
                   ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
@@ -128,8 +132,7 @@ class SafetyHook(Hook):
         supply pressure fraction and each actuator's."""
         # The legs of the measured pose: its platform joints (MuJoCo's forward kinematics of
         # the platform body) from the base joints, as the pose's inverse kinematics gives.
-        sites = physics.data.site_xpos
-        platform = np.linalg.norm(sites[self._platform_sites] - sites[self._base_sites], axis=1)
+        platform = physics.joint_distances_m()
         if self.sensors is None:
             return physics.leg_lengths_m(), platform, 1.0, np.ones(names.LEG_COUNT)
         return (self.sensors.length_readings(physics), platform,
@@ -170,14 +173,18 @@ class SafetyHook(Hook):
                               platform: np.ndarray) -> Trip | None:
         """An isolated leg whose transducer has disagreed with the pose sensor by more than
         the platform tracking limit for the confirmation time (once per leg)."""
-        params = self.params
-        disagree = np.abs(lengths - platform)
+        params, timers = self.params, self._disagree_s
+        watched = self.isolated - self.immobile
+        if not watched:
+            timers[:] = [0.0] * names.LEG_COUNT
+            return None
+        # Six legs, one or two watched: plain floats cost less than array operations.
+        disagree = np.abs(lengths - platform).tolist()
         for leg in range(names.LEG_COUNT):
-            watched = leg in self.isolated and leg not in self.immobile
-            over = watched and not disagree[leg] <= params.platform_tracking_limit_m
-            self._disagree_s[leg] = self._disagree_s[leg] + self.period if over else 0.0
-            if self._disagree_s[leg] >= params.confirmation_time_s + self.period - 1e-12:
-                return Trip(float(time_s), "platform_tracking", leg, float(disagree[leg]))
+            over = leg in watched and not disagree[leg] <= params.platform_tracking_limit_m
+            timers[leg] = timers[leg] + self.period if over else 0.0
+            if timers[leg] >= params.confirmation_time_s + self.period - 1e-12:
+                return Trip(float(time_s), "platform_tracking", leg, disagree[leg])
         return None
 
     def _out_of_position(self, time_s: float, platform: np.ndarray) -> Trip | None:
@@ -187,15 +194,20 @@ class SafetyHook(Hook):
         response, params = self.response, self.params
         settled = (response.state == "park" and response.end_s is not None
                    and time_s >= response.end_s + params.in_position_time_s - 1e-9)
-        off = np.abs(platform - response.target_lengths_m)
-        over = settled & (off > params.in_position_tolerance_m)
-        over[sorted(self.isolated)] = False
-        self._astray_s = np.where(over, self._astray_s + self.period, 0.0)
-        astray = self._astray_s >= params.confirmation_time_s + self.period - 1e-12
-        if not astray.any():
+        timers = self._astray_s
+        if not settled:
+            timers[:] = [0.0] * names.LEG_COUNT
             return None
-        leg = int(np.argmax(np.where(astray, off, -np.inf)))
-        return Trip(float(time_s), "tracking", leg, float(off[leg]))
+        off = np.abs(platform - response.target_lengths_m).tolist()
+        for leg in range(names.LEG_COUNT):
+            over = leg not in self.isolated and off[leg] > params.in_position_tolerance_m
+            timers[leg] = timers[leg] + self.period if over else 0.0
+        astray = [leg for leg in range(names.LEG_COUNT)
+                  if timers[leg] >= params.confirmation_time_s + self.period - 1e-12]
+        if not astray:
+            return None
+        leg = max(astray, key=off.__getitem__)  # the first of the farthest off
+        return Trip(float(time_s), "tracking", leg, off[leg])
 
     def after_step(self, physics: BenchPhysics) -> None:
         self.periods += 1

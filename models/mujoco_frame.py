@@ -41,9 +41,10 @@ AVIATION_TO_MUJOCO = np.diag([1.0, -1.0, -1.0])
 _FLIP = np.array([1.0, -1.0, -1.0])
 
 
-def vector_to_mujoco(vectors: np.ndarray) -> np.ndarray:
-    """Turn vectors (..., 3) between the frames (the map is its own inverse)."""
-    return np.asarray(vectors, dtype=float) * _FLIP
+def vector_to_mujoco(vectors: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Turn vectors (..., 3) between the frames (the map is its own inverse); into
+    ``out`` (same shape) if given."""
+    return np.multiply(np.asarray(vectors, dtype=float), _FLIP, out=out)
 
 
 def rotation_to_mujoco(matrices: np.ndarray) -> np.ndarray:
