@@ -283,7 +283,7 @@ class SafetyMonitor:
         #: How long each monitor's condition has held, per leg (a base monitor's on all).
         self._held_s = np.zeros((len(SENSOR_MONITORS), 6))
         self._values = np.zeros((len(SENSOR_MONITORS), 6))
-        self._exceeded = np.zeros((len(SENSOR_MONITORS), 6), dtype=bool)
+        self._scalar_limits = self._limits[:, 0].tolist()
         self._confirmed_s = params.confirmation_time_s + self._dt - 1e-12
         self._filtered_acceleration: float | None = None
         self.trip: Trip | None = None
@@ -320,6 +320,11 @@ class SafetyMonitor:
             )
         if self.trip is not None:
             return self.trip
+        if self._all_clear(commanded_lengths_m, commanded_velocities_m_s, lengths_m,
+                           velocities_m_s, platform_lengths_m, supply_pressure_fraction,
+                           actuator_pressure_fractions):
+            self._held_s.fill(0.0)  # the common case: no condition holds, no timer runs
+            return None
         lengths = np.asarray(lengths_m, dtype=np.float64)
         velocities = np.asarray(velocities_m_s, dtype=np.float64)
         commanded = np.asarray(commanded_lengths_m, dtype=np.float64)
@@ -334,13 +339,8 @@ class SafetyMonitor:
         values[6] = 1.0 - supply_pressure_fraction
         values[7] = 0.0 if actuator_pressure_fractions is None else (
             1.0 - np.asarray(actuator_pressure_fractions, dtype=np.float64))
-        exceeded = self._exceeded
-        np.less_equal(values, self._limits, out=exceeded)
-        np.logical_not(exceeded, out=exceeded)  # NaN counts as exceeded
+        exceeded = ~(values <= self._limits)  # NaN counts as exceeded
         held = self._held_s
-        if not exceeded.any():  # the common case: every condition clear, no timer runs
-            held.fill(0.0)
-            return None
         # The first exceeding sample counts as held for one period.
         held[:] = np.where(exceeded, held + self._dt, 0.0)
         tripped = (held >= self._confirmed_s).any(axis=1)
@@ -352,6 +352,29 @@ class SafetyMonitor:
         leg = None if self._base[row] else index
         self.trip = Trip(float(time_s), SENSOR_MONITORS[row], leg, float(values[row, index]))
         return self.trip
+
+
+    def _all_clear(self, commanded, commanded_velocities, lengths, velocities, platform,
+                   supply: float, actuators) -> bool:
+        """Whether no monitor's condition holds this step: the conditions of :meth:`update`
+        (each value within its limit; NaN is not), on plain floats, which cost far less
+        than array operations for six legs."""
+        (tracking, velocity_tracking, _, velocity, acceleration, platform_tracking,
+         supply_limit, actuator_limit) = self._scalar_limits
+        if not (self._filtered_acceleration <= acceleration and 1.0 - supply <= supply_limit):
+            return False
+        low, high = self._low, self._high
+        def floats(values) -> list[float]:
+            return np.asarray(values, dtype=np.float64).tolist()
+
+        rows = zip(floats(commanded), floats(commanded_velocities), floats(lengths),
+                   floats(velocities), floats(commanded if platform is None else platform),
+                   [1.0] * 6 if actuators is None else floats(actuators), strict=True)
+        return all(
+            abs(c - length) <= tracking and abs(cv - v) <= velocity_tracking
+            and low - length <= 0.0 and length - high <= 0.0 and abs(v) <= velocity
+            and abs(c - p) <= platform_tracking and 1.0 - a <= actuator_limit
+            for c, cv, length, v, p, a in rows)
 
 
 def followable(lengths: np.ndarray, speeds: np.ndarray, geometry: HexapodGeometry,

@@ -156,9 +156,9 @@ class SafetyHook(Hook):
         astray = self._out_of_position(now, platform)
         if astray is not None:
             return astray
-        velocities = physics.leg_velocities_m_s().copy()
+        velocities = physics.leg_velocities_m_s()  # a copy, as lengths and platform are
         locked = sorted(self.isolated)
-        lengths, platform, actuators = lengths.copy(), platform.copy(), actuators.copy()
+        actuators = actuators.copy()
         lengths[locked] = platform[locked] = commanded[locked]
         velocities[locked] = rates[locked]
         actuators[locked] = 1.0  # a locked leg holds on its trapped oil
