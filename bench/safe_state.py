@@ -124,7 +124,16 @@ class ParkProfile:
         t_stop = self.stop_duration_s
         if time_s < t_stop:
             return start + v0 * (time_s - 0.5 * time_s**2 / t_stop)
+        if time_s - t_stop >= 2.0 * self.ramp_duration_s + self.cruise_duration_s:
+            return self._end.copy()  # at rest at the end: the same lengths from then on
         distance, _ = self._path(time_s - t_stop)
+        return stopped + direction * distance
+
+    @functools.cached_property
+    def _end(self) -> np.ndarray:
+        """Where the profile ends [m], as :meth:`position` gives it from then on."""
+        _, _, stopped, direction = self._arrays
+        distance, _ = self._path(2.0 * self.ramp_duration_s + self.cruise_duration_s)
         return stopped + direction * distance
 
     def velocity(self, time_s: float) -> np.ndarray:

@@ -90,6 +90,9 @@ class SafetyHook(Hook):
         self._watched: Trip | None = None
         self._astray_s = [0.0] * names.LEG_COUNT
         self._applied = np.zeros(names.LEG_COUNT)
+        #: The isolated legs as a mask (the legs it was made for).
+        self._locked_legs: frozenset[int] = frozenset()
+        self._locked = np.zeros(names.LEG_COUNT, dtype=bool)
         #: The locked legs whose transducer errors the hold has cleared.
         self._unmetered: list[int] | None = None
 
@@ -157,10 +160,14 @@ class SafetyHook(Hook):
         if astray is not None:
             return astray
         velocities = physics.leg_velocities_m_s()  # a copy, as lengths and platform are
-        locked = sorted(self.isolated)
+        if self._locked_legs != self.isolated:
+            self._locked_legs = frozenset(self.isolated)
+            self._locked = np.isin(np.arange(names.LEG_COUNT), sorted(self.isolated))
+        locked = self._locked
         actuators = actuators.copy()
-        lengths[locked] = platform[locked] = commanded[locked]
-        velocities[locked] = rates[locked]
+        np.copyto(lengths, commanded, where=locked)
+        np.copyto(platform, commanded, where=locked)
+        np.copyto(velocities, rates, where=locked)
         actuators[locked] = 1.0  # a locked leg holds on its trapped oil
         trip = self.monitor.update(now, commanded, rates, lengths, velocities, 0.0, platform,
                                    pressure, actuators)
