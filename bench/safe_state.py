@@ -124,7 +124,16 @@ class ParkProfile:
         t_stop = self.stop_duration_s
         if time_s < t_stop:
             return start + v0 * (time_s - 0.5 * time_s**2 / t_stop)
+        if time_s - t_stop >= 2.0 * self.ramp_duration_s + self.cruise_duration_s:
+            return self._end.copy()  # at rest at the end: the same lengths from then on
         distance, _ = self._path(time_s - t_stop)
+        return stopped + direction * distance
+
+    @functools.cached_property
+    def _end(self) -> np.ndarray:
+        """Where the profile ends [m], as :meth:`position` gives it from then on."""
+        _, _, stopped, direction = self._arrays
+        distance, _ = self._path(2.0 * self.ramp_duration_s + self.cruise_duration_s)
         return stopped + direction * distance
 
     def velocity(self, time_s: float) -> np.ndarray:
@@ -214,6 +223,9 @@ class SafetyResponse:
         self.profile: ParkProfile | None = None
         #: Every plan, (trip, profile), in order: a second trip plans the response again.
         self.plans: list[tuple[Trip, ParkProfile]] = []
+        #: The set-points last asked for, by time (the safety system asks for each instant
+        #: twice: before a period, as its command, and after it, to check the legs).
+        self._setpoints: dict[float, np.ndarray] = {}
 
     @property
     def first_trip(self) -> Trip | None:
@@ -261,17 +273,25 @@ class SafetyResponse:
             )
         self.target_lengths_m = np.asarray(self.profile.target_m)
         self.plans.append((trip, self.profile))
+        self._setpoints.clear()
 
     def setpoints_m(self, time_s: float) -> np.ndarray:
         """The response's set-points [m] at run time ``time_s`` (after :meth:`engage`), from
-        the plan in force then."""
+        the plan in force then; read-only."""
         if not self.plans:
             raise RuntimeError("the safety response is not engaged")
+        if (known := self._setpoints.get(time_s)) is not None:
+            return known
         trip, profile = self.plans[0]
         for later_trip, later_profile in self.plans[1:]:
             if later_trip.time_s < time_s - 1e-12:
                 trip, profile = later_trip, later_profile
-        return profile.position(time_s - trip.time_s)
+        setpoints = profile.position(time_s - trip.time_s)
+        setpoints.setflags(write=False)
+        if len(self._setpoints) >= 4:
+            self._setpoints.clear()
+        self._setpoints[time_s] = setpoints
+        return setpoints
 
 
 @functools.lru_cache(maxsize=8)
