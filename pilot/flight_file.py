@@ -71,6 +71,8 @@ from cuebench.pilot.validation import InputError
 __all__ = [
     "FLIGHT_COLUMNS",
     "FLIGHT_UNITS",
+    "MAX_ANGULAR_RATE_RAD_S",
+    "MAX_SPECIFIC_FORCE_M_S2",
     "FlightFileError",
     "FlightRecord",
     "attitude_misfit_deg",
@@ -89,13 +91,19 @@ FLIGHT_UNITS: dict[str, str] = {
     **dict.fromkeys(("phi", "theta", "psi"), "rad"),
 }
 
+#: Largest |specific force| [m/s²] and |angular rate| [rad/s] a flight record holds: beyond
+#: them a file is taken for one in other units, and a flight for a departure.
+MAX_SPECIFIC_FORCE_M_S2 = 100.0
+MAX_ANGULAR_RATE_RAD_S = 10.0
 #: Largest plausible |value| of a column, with what exceeding it suggests.
 _LIMITS: dict[str, tuple[float, str]] = {
-    **dict.fromkeys(("p", "q", "r"), (10.0, "degrees/s where rad/s are expected?")),
+    **dict.fromkeys(("p", "q", "r"),
+                    (MAX_ANGULAR_RATE_RAD_S, "degrees/s where rad/s are expected?")),
     "phi": (math.pi, "degrees where radians are expected?"),
     "theta": (math.pi / 2, "degrees where radians are expected?"),
     "psi": (2 * math.pi, "degrees where radians are expected?"),
-    **dict.fromkeys(("f_x", "f_y", "f_z"), (100.0, "ft/s^2 where m/s^2 are expected?")),
+    **dict.fromkeys(("f_x", "f_y", "f_z"),
+                    (MAX_SPECIFIC_FORCE_M_S2, "ft/s^2 where m/s^2 are expected?")),
 }
 _MEDIAN_SPECIFIC_FORCE_M_S2 = (2.0, 25.0)
 #: Largest plausible median angle between the specific force and −gravity of φ, θ [deg].

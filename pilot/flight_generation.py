@@ -77,7 +77,12 @@ from cuebench.pilot.adaptation import adapt_weights
 from cuebench.pilot.aircraft import Aircraft, load_aircraft
 from cuebench.pilot.atomic_write import atomic_write_text
 from cuebench.pilot.controller import PilotController
-from cuebench.pilot.flight_file import FlightRecord, write_flight_file
+from cuebench.pilot.flight_file import (
+    MAX_ANGULAR_RATE_RAD_S,
+    MAX_SPECIFIC_FORCE_M_S2,
+    FlightRecord,
+    write_flight_file,
+)
 from cuebench.pilot.jsbsim_fdm import Condition, FlightState, JsbsimFdm, jsbsim_log
 from cuebench.pilot.jsbsim_trim import Trim, TrimFailure, fly_trim, trim
 from cuebench.pilot.maneuvers import (
@@ -238,6 +243,15 @@ def _check_flight(flight: _Flight, t: float, state: FlightState) -> None:
     if not low <= state.load_factor <= high:
         raise FlightDeparture(name, t, f"load factor {state.load_factor:.2f} outside "
                                        f"[{low:g}, {high:g}]")
+    # what no flight record holds (the pilot's station, not only the CG's n_z): the pilot
+    # model lost the aircraft, and the record must not blame the units
+    for axes, values, limit, unit in (
+            ("f_x f_y f_z", state.pilot_specific_force_m_s2, MAX_SPECIFIC_FORCE_M_S2, "m/s²"),
+            ("p q r", state.rate_rad_s, MAX_ANGULAR_RATE_RAD_S, "rad/s")):
+        for axis, value in zip(axes.split(), values, strict=True):
+            if not abs(value) <= limit:
+                raise FlightDeparture(name, t, f"{axis} = {value:.1f} {unit}, beyond the "
+                                               f"±{limit:g} {unit} of a flight record")
 
 
 def _commands(flight: _Flight, t: float, state: FlightState) -> tuple[float, float, float, float]:
@@ -370,7 +384,8 @@ def fly_maneuver(
     Raises
     ------
     FlightDeparture
-        Ground contact, or an attitude, airspeed or load factor out of the setup's bounds.
+        Ground contact, or an attitude, airspeed or load factor out of the setup's bounds,
+        or a specific force at the pilot's station or a rate that no flight record holds.
     FlightGenerationError
         No trim, or a control without effect.
     """

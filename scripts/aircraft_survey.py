@@ -1,16 +1,25 @@
 """A survey of JSBSim's library: ``cuebench aircraft from-jsbsim`` on every fixed-wing aircraft.
 
-Each aircraft runs in its own process (``nice``d, at most ``--jobs`` at a time: JSBSim
-is CPU heavy), with the from-jsbsim defaults and ``--altitude``. The survey writes
-``OUT/survey.md`` (a Markdown table: trim speed and throttle, mode match, simulator
-class, warnings, exit status with the reason) and ``OUT/survey.json`` (the same rows,
-and for every aircraft that works the inputs of its maneuver scaling, for the test
-suite's cached check). ``--quick-designs N`` also runs ``cuebench design --quick`` on
-the generated files of N aircraft, spread over the categories, and adds its exit status.
+Each aircraft runs in its own process, one at a time at ``nice`` 19 (JSBSim is CPU
+heavy, and a crash of JSBSim, such as a segmentation fault, is then one aircraft's
+reported failure), with the from-jsbsim defaults and ``--altitude``. Each row is kept in
+``OUT/rows/<aircraft>.json`` as soon as it is done, so an interrupted survey resumes
+where it stopped (``--redo`` runs the named aircraft again). After every aircraft the
+survey rewrites ``OUT/survey.md`` (a Markdown table: trim speed and throttle, mode
+match, simulator class, warnings, exit status with the reason, CPU time) and
+``OUT/survey.json`` (the same rows, and for every aircraft that works the inputs of its
+maneuver scaling, for the test suite's cached check: ``tests/data/aircraft_survey.json``).
+``--store DIR`` copies the generated files of every aircraft that works (aircraft,
+maneuvers and design TOML) to ``DIR/<aircraft>/`` and the table's JSON to
+``DIR/../aircraft_survey.json``: the suite checks them without JSBSim
+(``tests/data/survey``). ``--quick-designs N`` also runs ``cuebench design --quick``
+on the generated files of N aircraft, spread over the categories, and adds its exit
+status.
 
 Examples
 --------
-``python scripts/aircraft_survey.py -o out/survey --jobs 2 --quick-designs 10``
+``python scripts/aircraft_survey.py -o out/survey --store tests/data/survey``
+``python scripts/aircraft_survey.py -o out/survey --only Camel SGS --redo``
 """
 
 from __future__ import annotations
@@ -19,10 +28,10 @@ import argparse
 import json
 import os
 import re
+import resource
+import signal
 import subprocess
 import sys
-import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from cuebench.pilot.atomic_write import atomic_write_text
@@ -40,14 +49,34 @@ def _cuebench() -> str:
     return str(Path(sys.executable).with_name("cuebench"))
 
 
+def _children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _run(argv: list[str], log: Path) -> tuple[int, str, str, float]:
-    start = time.perf_counter()
-    process = subprocess.run(["nice", "-n", "10", *argv], capture_output=True, text=True,
+    """Run ``argv`` at nice 19; its exit status, output and CPU time [s]."""
+    start = _children_cpu_s()
+    process = subprocess.run(["nice", "-n", "19", *argv], capture_output=True, text=True,
                              check=False)
     log.parent.mkdir(parents=True, exist_ok=True)
     log.write_text(f"$ {' '.join(argv)}\n{process.stdout}\n--- stderr\n{process.stderr}",
                    "utf-8")
-    return process.returncode, process.stdout, process.stderr, time.perf_counter() - start
+    status = process.returncode
+    if status < 0:  # killed by a signal: the shell's 128 + N
+        status = 128 - status
+    return status, process.stdout, process.stderr, _children_cpu_s() - start
+
+
+def _crash(status: int) -> str:
+    """The reason of a process that a signal ended (exit status 128 + N), or ''."""
+    if status <= 128:
+        return ""
+    try:
+        name = signal.Signals(status - 128).name
+    except ValueError:
+        name = f"signal {status - 128}"
+    return f"JSBSim crashed ({name}, exit {status}) while loading or flying the aircraft"
 
 
 def _last_error(stderr: str) -> str:
@@ -65,10 +94,10 @@ def survey_one(model: str, out: Path, altitude_m: float | None) -> dict:
         [_cuebench(), "aircraft", "from-jsbsim", model, "-o", str(folder),
          *([] if altitude_m is None else ["--altitude", f"{altitude_m:g}"])],
         out / "logs" / f"{model}.log")
-    row = {"aircraft": model, "status": status, "seconds": round(seconds, 1),
+    row = {"aircraft": model, "status": status, "cpu_s": round(seconds, 1),
            "warnings": [line.removeprefix("cuebench: warning: ")
                         for line in stderr.splitlines() if line.startswith("cuebench: warning")],
-           "reason": "" if status == 0 else _last_error(stderr)}
+           "reason": "" if status == 0 else (_crash(status) or _last_error(stderr))}
     trim, klass = _TRIM.search(stdout), _CLASS.search(stdout)
     if trim:
         row.update(airspeed_m_s=float(trim["v"]), throttle=float(trim["throttle"]))
@@ -125,8 +154,8 @@ def quick_design(row: dict, out: Path) -> dict:
         [_cuebench(), "design", "--quick", "--quiet", "--config",
          str(out / model / f"{model}_design.toml"), "-o", str(out / "designs" / model)],
         out / "logs" / f"{model}_design.log")
-    return {"design_status": status, "design_seconds": round(seconds, 1),
-            "design_reason": _last_error(stderr) if status else "",
+    return {"design_status": status, "design_cpu_s": round(seconds, 1),
+            "design_reason": (_crash(status) or _last_error(stderr)) if status else "",
             "design_traceback": "Traceback" in stderr}
 
 
@@ -144,7 +173,8 @@ def _spread(rows: list[dict], count: int) -> list[dict]:
 
 def _table(rows: list[dict]) -> str:
     head = ("| aircraft | exit | trim m/s | throttle | worst mode diff | category | simulator "
-            "| warnings | quick design | reason |\n|---|---|---|---|---|---|---|---|---|---|\n")
+            "| warnings | CPU s | quick design | reason |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n")
     lines = []
     for r in rows:
         design = "" if "design_status" not in r else (
@@ -156,7 +186,7 @@ def _table(rows: list[dict]) -> str:
             + (f"{r['worst_mode_difference_percent']:.2f} %" if
                "worst_mode_difference_percent" in r else "")
             + f" | {r.get('category', '')} | {r.get('simulator', '')} | {len(r['warnings'])} "
-            f"| {design} | {reason.replace('|', '/')} |")
+            f"| {r.get('cpu_s', '')} | {design} | {reason.replace('|', '/')} |")
     works = sum(r["status"] == 0 and r.get("validation") == "passes" for r in rows)
     summary = (f"\n{works} of {len(rows)} fixed-wing aircraft work "
                f"({100.0 * works / len(rows):.0f} %). Not fixed-wing, not surveyed: "
@@ -164,25 +194,67 @@ def _table(rows: list[dict]) -> str:
     return head + "\n".join(lines) + "\n" + summary
 
 
+def _write(rows: list[dict], out: Path) -> None:
+    atomic_write_text(out / "survey.json", json.dumps(rows, indent=1) + "\n")
+    atomic_write_text(out / "survey.md", _table(rows))
+
+
+def _row(model: str, out: Path, altitude_m: float | None, redo: bool) -> dict:
+    """The kept row of ``model``, or a new one (kept at once)."""
+    kept = out / "rows" / f"{model}.json"
+    if kept.exists() and not redo:
+        return json.loads(kept.read_text("utf-8"))
+    row = survey_one(model, out, altitude_m)
+    kept.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(kept, json.dumps(row, indent=1) + "\n")
+    return row
+
+
+def _store(rows: list[dict], out: Path, store: Path) -> None:
+    """The generated files of the aircraft that work, and the rows, for the test suite."""
+    for row in rows:
+        if row["status"] == 0 and row.get("validation") == "passes":
+            model = row["aircraft"]
+            (store / model).mkdir(parents=True, exist_ok=True)
+            for name in (f"{model}.toml", f"{model}_maneuvers.toml", f"{model}_design.toml"):
+                text = (out / model / name).read_text("utf-8")  # its comments name the folder
+                atomic_write_text(store / model / name,
+                                  text.replace(str(out / model), str(store / model)))
+    atomic_write_text(store.parent / "aircraft_survey.json", json.dumps(rows, indent=1) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-o", "--out", type=Path, default=Path("out/survey"))
-    parser.add_argument("--jobs", type=int, default=2, help="processes at a time (default 2)")
     parser.add_argument("--altitude", type=float, default=None,
                         help="trim height [m] (default: from-jsbsim's)")
     parser.add_argument("--only", nargs="*", default=None, help="these aircraft only")
+    parser.add_argument("--redo", action="store_true", help="run kept aircraft again")
     parser.add_argument("--quick-designs", type=int, default=0, metavar="N")
+    parser.add_argument("--store", type=Path, default=None, metavar="DIR",
+                        help="copy the working aircraft's files here (tests/data/survey)")
     args = parser.parse_args(argv)
-    models = args.only or fixed_wing_aircraft()
+    models = fixed_wing_aircraft()
     os.makedirs(args.out, exist_ok=True)
-    with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
-        rows = list(pool.map(lambda m: survey_one(m, args.out, args.altitude), models))
-        for row, result in zip(_spread(rows, args.quick_designs), pool.map(
-                lambda r: quick_design(r, args.out), _spread(rows, args.quick_designs)),
-                strict=True):
-            row.update(result)
-    atomic_write_text(args.out / "survey.json", json.dumps(rows, indent=1) + "\n")
-    atomic_write_text(args.out / "survey.md", _table(rows))
+    rows = []
+    for model in models:
+        kept = args.out / "rows" / f"{model}.json"
+        if args.only is not None and model not in args.only:
+            if kept.exists():
+                rows.append(json.loads(kept.read_text("utf-8")))
+            continue
+        rows.append(_row(model, args.out, args.altitude, args.redo))
+        print(f"{model}: exit {rows[-1]['status']} {rows[-1]['reason']}", flush=True)
+        _write(rows, args.out)
+    for row in _spread(rows, args.quick_designs):
+        if "design_status" not in row:
+            row.update(quick_design(row, args.out))
+            kept = args.out / "rows" / f"{row['aircraft']}.json"
+            atomic_write_text(kept, json.dumps(row, indent=1) + "\n")
+            _write(rows, args.out)
+    _write(rows, args.out)
+    if args.store is not None:
+        _store(rows, args.out, args.store)
     print(_table(rows))
     return 0
 

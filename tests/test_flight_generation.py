@@ -1,11 +1,13 @@
 import dataclasses
 import math
 import shutil
+import types
 
 import numpy as np
 import pytest
 from cuebench.pilot.flight_file import read_flight_file
-from cuebench.pilot.flight_generation import fly_maneuver, generate_flights
+from cuebench.pilot.flight_generation import _check_flight, fly_maneuver, generate_flights
+from cuebench.pilot.jsbsim_fdm import FlightState
 from cuebench.pilot.maneuvers import (
     FlightDeparture,
     FlightGenerationError,
@@ -127,6 +129,24 @@ def test_departure_is_an_error_and_writes_nothing(tmp_path):
     with pytest.raises(FlightDeparture, match="'dive' departed at t = .*ground contact"):
         generate_flights(out, maneuver_file=toml, progress=False)
     assert not out.exists() or list(out.iterdir()) == []
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("pilot_specific_force_m_s2", (111.8, 0.0, -9.8),
+     r"f_x = 111.8 m/s², beyond the ±100 m/s² of a flight record"),
+    ("rate_rad_s", (0.0, 0.0, -12.5), r"r = -12.5 rad/s, beyond the ±10 rad/s"),
+])
+def test_a_lost_aircraft_is_a_departure_not_a_unit_error(field, value, message):
+    # A WWI biplane lost by the pilot model pulled 11 g along x at the pilot's station with
+    # the CG's n_z in bounds: the record then blamed the units. Now the flight departs.
+    setup = SHIPPED.setup
+    level = FlightState(0.0, 100.0, 0.0, 20.0, 0.05, (0.0, 0.05, 0.0), (0.0, 0.0, 0.0),
+                        (0.0, 0.0, 0.0), (0.0, 0.0, -G), 1.0, 0.0, 0.0, False)
+    flight = types.SimpleNamespace(setup=setup, maneuver=SHIPPED.maneuvers[0],
+                                   trim=types.SimpleNamespace(airspeed_m_s=20.0))
+    _check_flight(flight, 3.0, level)  # in bounds
+    with pytest.raises(FlightDeparture, match=f"departed at t = 3.*{message}"):
+        _check_flight(flight, 3.0, dataclasses.replace(level, **{field: value}))
 
 
 def test_steep_right_turn_departs(short_level):
