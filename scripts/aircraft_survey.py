@@ -223,29 +223,41 @@ def _store(rows: list[dict], out: Path, store: Path) -> None:
     atomic_write_text(store.parent / "aircraft_survey.json", json.dumps(rows, indent=1) + "\n")
 
 
+def _kept(library: list[str], out: Path, done: dict[str, dict]) -> list[dict]:
+    """The rows so far, in the library's order: this run's and those kept before."""
+    rows = []
+    for model in library:
+        kept = out / "rows" / f"{model}.json"
+        if model in done:
+            rows.append(done[model])
+        elif kept.exists():
+            rows.append(json.loads(kept.read_text("utf-8")))
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-o", "--out", type=Path, default=Path("out/survey"))
     parser.add_argument("--altitude", type=float, default=None,
                         help="trim height [m] (default: from-jsbsim's)")
-    parser.add_argument("--only", nargs="*", default=None, help="these aircraft only")
+    parser.add_argument("--only", nargs="*", default=None,
+                        help="these aircraft only, in this order")
     parser.add_argument("--redo", action="store_true", help="run kept aircraft again")
     parser.add_argument("--quick-designs", type=int, default=0, metavar="N")
     parser.add_argument("--store", type=Path, default=None, metavar="DIR",
                         help="copy the working aircraft's files here (tests/data/survey)")
     args = parser.parse_args(argv)
-    models = fixed_wing_aircraft()
+    library = fixed_wing_aircraft()
+    unknown = sorted(set(args.only or ()) - set(library))
+    if unknown:
+        parser.error(f"not a fixed-wing aircraft of JSBSim's library: {', '.join(unknown)}")
     os.makedirs(args.out, exist_ok=True)
-    rows = []
-    for model in models:
-        kept = args.out / "rows" / f"{model}.json"
-        if args.only is not None and model not in args.only:
-            if kept.exists():
-                rows.append(json.loads(kept.read_text("utf-8")))
-            continue
-        rows.append(_row(model, args.out, args.altitude, args.redo))
-        print(f"{model}: exit {rows[-1]['status']} {rows[-1]['reason']}", flush=True)
-        _write(rows, args.out)
+    done: dict[str, dict] = {}
+    for model in args.only or library:  # in the order given
+        done[model] = _row(model, args.out, args.altitude, args.redo)
+        print(f"{model}: exit {done[model]['status']} {done[model]['reason']}", flush=True)
+        _write(_kept(library, args.out, done), args.out)
+    rows = _kept(library, args.out, done)
     for row in _spread(rows, args.quick_designs):
         if "design_status" not in row:
             row.update(quick_design(row, args.out))
