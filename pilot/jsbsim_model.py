@@ -126,11 +126,12 @@ def level_speeds(model: str, altitude_m: float) -> LevelSpeeds:
     Raises
     ------
     TrimFailure
-        No speed of the scan trims: the message is the first speed's reason.
+        No speed of the scan trims: the message is the first and the last speed's reason.
     """
     stall, sound = stall_speed_m_s(model, altitude_m)
     speeds, throttles, failures = [], [], []
-    for speed in _SCAN_START * stall * _SCAN_STEP ** np.arange(_SCAN_POINTS):
+    tried = _SCAN_START * stall * _SCAN_STEP ** np.arange(_SCAN_POINTS)
+    for speed in tried:
         if speed > _SCAN_MACH * sound or len(failures) == _SCAN_FIRST_FAILURES:
             break
         try:
@@ -146,10 +147,12 @@ def level_speeds(model: str, altitude_m: float) -> LevelSpeeds:
             break  # a glider: the slowest trimmed glide is enough
     if not speeds:
         first = failures[0] if failures else TrimFailure("no speed below Mach 0.95")
+        last = "" if len(failures) < 2 else (
+            f"; at {tried[len(failures) - 1]:.3g} m/s: {str(failures[-1]).split(': ', 2)[-1]}")
         raise TrimFailure(f"{model}: no level flight at {altitude_m:g} m from 1.2 x its stall "
                           f"speed ({stall:.3g} m/s) to {len(failures)} speeds up; at "
-                          f"{_SCAN_START * stall:.3g} m/s: {str(first).split(': ', 2)[-1]}",
-                          first.states)
+                          f"{_SCAN_START * stall:.3g} m/s: {str(first).split(': ', 2)[-1]}"
+                          f"{last}", first.states)
     return LevelSpeeds(model, altitude_m, stall, tuple(speeds), tuple(throttles))
 
 

@@ -175,12 +175,30 @@ def _tolerances() -> np.ndarray:
     return np.array([linear, linear, linear, angular, angular, angular])
 
 
-def _engines_settle(fdm: JsbsimFdm,
-                    limit_s: float = _SETTLE_LIMIT_S) -> tuple[int, np.ndarray] | None:
+@dataclass(frozen=True)
+class _Settling:
+    """How the engines and systems ran at a held condition (:func:`_engines_settle`)."""
+
+    steps: int | None  # to the steady state; None: not within the limit
+    accelerations: np.ndarray  # at the last step (u̇ v̇ ẇ ṗ q̇ ṙ)
+    ripple: np.ndarray  # peak to peak over the last window
+
+    def unsettled(self) -> str:
+        """The state that moves most against its tolerance, as words."""
+        tolerance = 0.1 * _tolerances()
+        worst = int(np.argmax(self.ripple / tolerance))
+        unit = "m/s²" if worst < 3 else "rad/s²"
+        state = list(_STATE_INDEX)[worst].replace("dot", "̇")
+        return (f"{state} still varies by {self.ripple[worst]:.2g} {unit} peak to peak over "
+                f"{_SETTLE_WINDOW_S:g} s (steady: {tolerance[worst]:.2g}): a governor or "
+                f"control system that hunts")
+
+
+def _engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settling:
     """Run the engines and systems to their steady state at the condition set last.
 
-    The airframe is held (:meth:`JsbsimFdm.frozen`). Returns the number of steps it
-    took and the accelerations then, or None if they did not settle within ``limit_s``.
+    The airframe is held (:meth:`JsbsimFdm.frozen`). Steady: every acceleration changes
+    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`.
     """
     dt = fdm.dt_s
     window = deque(maxlen=max(round(_SETTLE_WINDOW_S / dt), 8))
@@ -189,8 +207,8 @@ def _engines_settle(fdm: JsbsimFdm,
         for step in range(round(limit_s / dt)):
             window.append(fdm.accelerations())
             if len(window) == window.maxlen and np.all(np.ptp(window, axis=0) <= tolerance):
-                return step + 1, window[-1]
-    return None
+                return _Settling(step + 1, window[-1], np.ptp(window, axis=0))
+    return _Settling(None, window[-1], np.ptp(window, axis=0))
 
 
 class _Problem:
@@ -284,7 +302,7 @@ class _Problem:
         if self.steady_state_helps:
             self.fdm.steady_engines()
         settled = _engines_settle(self.fdm)
-        if settled is None:
+        if settled.steps is None:
             thrust = self.fdm.thrust_n
             if self.fdm.engine_count and abs(thrust) < 1e-3 * self.fdm.weight_n:
                 raise TrimFailure(f"{self.fdm.model}: its engines do not run in JSBSim "
@@ -293,10 +311,10 @@ class _Problem:
             raise TrimFailure(
                 f"{self.fdm.model}: the engines and control systems do not settle within "
                 f"{_SETTLE_LIMIT_S:g} s at {_CONTROL_NAMES[self.outer]} {value:.3g} "
-                f"(thrust now {thrust / 1e3:.3g} kN)")
+                f"(thrust now {thrust / 1e3:.3g} kN): {settled.unsettled()}")
         # GetSteadyState first saves the time march where it lands on the steady state;
         # where the march still takes more than a second, it is not used again.
-        self.steady_state_helps &= settled[0] * self.fdm.dt_s < 1.0
+        self.steady_state_helps &= settled.steps * self.fdm.dt_s < 1.0
         return float(self.solve_inner()[0])
 
     def settled_accelerations(self) -> np.ndarray:
@@ -308,11 +326,12 @@ class _Problem:
         """
         self.fdm.restart(self.condition)
         settled = _engines_settle(self.fdm)
-        if settled is None:
+        if settled.steps is None:
             raise TrimFailure(f"{self.fdm.model}: the engines do not settle again at "
                               f"{_CONTROL_NAMES[self.outer]} "
-                              f"{getattr(self.condition, self.outer):.3g}")
-        return settled[1]
+                              f"{getattr(self.condition, self.outer):.3g}: "
+                              f"{settled.unsettled()}")
+        return settled.accelerations
 
     def converged(self) -> bool:
         """Whether u̇ and the inner states are within tolerance at the current estimate."""
@@ -498,8 +517,10 @@ def fly_trim(trim_: Trim, dt_s: float = 1.0 / 120.0, *,
     fdm.initialise(trim_.condition)
     fdm.set_trim_status(True)
     fdm.steady_engines()
-    if _engines_settle(fdm) is None:
-        raise TrimFailure(f"{trim_.model}: the engines do not settle at the trim again")
+    settled = _engines_settle(fdm)
+    if settled.steps is None:
+        raise TrimFailure(f"{trim_.model}: the engines do not settle at the trim again: "
+                          f"{settled.unsettled()}")
     fdm.set_trim_status(False)
     heading = None
     if atmosphere is not None:
@@ -523,10 +544,10 @@ def excess_acceleration_m_s2(trim_: Trim, throttle_norm: float) -> float:
     fdm.restart(condition)
     fdm.steady_engines()
     settled = _engines_settle(fdm)
-    if settled is None:
+    if settled.steps is None:
         raise TrimFailure(f"{trim_.model}: the engines do not settle at throttle "
-                          f"{throttle_norm:g}")
-    return float(settled[1][0])
+                          f"{throttle_norm:g}: {settled.unsettled()}")
+    return float(settled.accelerations[0])
 
 
 def stall_speed_m_s(model: str, altitude_m: float) -> tuple[float, float]:
