@@ -54,11 +54,20 @@ def _children_cpu_s() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def _run(argv: list[str], log: Path) -> tuple[int, str, str, float]:
-    """Run ``argv`` at nice 19; its exit status, output and CPU time [s]."""
+#: CPU time one aircraft may take [s]; past it the process is stopped (a failure).
+CPU_LIMIT_S = 300
+
+
+def _run(argv: list[str], log: Path, cpu_limit_s: int = CPU_LIMIT_S
+         ) -> tuple[int, str, str, float]:
+    """Run ``argv`` at nice 19 within ``cpu_limit_s``; its exit status, output and CPU
+    time [s]."""
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_CPU, (cpu_limit_s, cpu_limit_s + 5))
+
     start = _children_cpu_s()
     process = subprocess.run(["nice", "-n", "19", *argv], capture_output=True, text=True,
-                             check=False)
+                             check=False, preexec_fn=limit)
     log.parent.mkdir(parents=True, exist_ok=True)
     log.write_text(f"$ {' '.join(argv)}\n{process.stdout}\n--- stderr\n{process.stderr}",
                    "utf-8")
@@ -72,6 +81,8 @@ def _crash(status: int) -> str:
     """The reason of a process that a signal ended (exit status 128 + N), or ''."""
     if status <= 128:
         return ""
+    if status - 128 in (signal.SIGXCPU, signal.SIGKILL):
+        return f"stopped: more than the survey's {CPU_LIMIT_S} s of CPU (exit {status})"
     try:
         name = signal.Signals(status - 128).name
     except ValueError:
