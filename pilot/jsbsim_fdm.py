@@ -62,6 +62,7 @@ import contextlib
 import math
 import os
 import re
+import tempfile
 import threading
 import xml.etree.ElementTree as ET
 from collections import deque
@@ -356,14 +357,19 @@ class JsbsimFdm:
         self.created_properties: list[str] = []
         fdm = jsbsim.FGFDMExec(None)
         fdm.set_debug_level(0)
-        try:
-            loaded = fdm.load_model(model)
-        except jsbsim.BaseError as err:
-            raise JsbsimModelError(f"{model}: JSBSim cannot load it ({err})") from None
-        if not loaded:
-            raise JsbsimModelError(f"{model}: JSBSim cannot load it ({self._last_record()})")
-        fdm.disable_input()
-        fdm.disable_output()  # the aircraft's own <output> files (the B-17's JSBoutB17.csv)
+        # The aircraft's own <output> files (the B-17's JSBoutB17.csv) open as it loads,
+        # with their header: in a scratch folder, not the working one; then disabled.
+        with tempfile.TemporaryDirectory(prefix="cuebench-jsbsim-") as scratch:
+            fdm.set_output_path(scratch)
+            try:
+                loaded = fdm.load_model(model)
+            except jsbsim.BaseError as err:
+                raise JsbsimModelError(f"{model}: JSBSim cannot load it ({err})") from None
+            if not loaded:
+                raise JsbsimModelError(f"{model}: JSBSim cannot load it "
+                                       f"({self._last_record()})")
+            fdm.disable_input()
+            fdm.disable_output()
         fdm.set_dt(dt_s)
         self._dt_s = dt_s
         self.fdm = fdm

@@ -59,11 +59,15 @@ def test_unit_conversions_match_their_definitions():
     assert_allclose(KG_M2_PER_SLUG_FT2, 1.355818, rtol=1e-6)
 
 
-def test_jsbsim_console_goes_to_the_log_not_the_terminal(tmp_path, capfd):
-    # The Camel's systems warn while they load; the 737 opens input sockets (disabled).
+def test_jsbsim_console_goes_to_the_log_not_the_terminal(tmp_path, capfd, monkeypatch):
+    # The Camel's systems warn while they load; the 737 opens input sockets (disabled);
+    # the B-17 writes an output file (JSBoutB17.csv) as it loads.
     log = tmp_path / "jsbsim.log"
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
     with jsbsim_log(log):
-        for model in ("Camel", "737"):
+        for model in ("Camel", "737", "B17"):
             fdm = JsbsimFdm(model)
             fdm.initialise(Condition(300.0, 60.0, throttle_norm=0.5))
             for _ in range(10):
@@ -73,6 +77,7 @@ def test_jsbsim_console_goes_to_the_log_not_the_terminal(tmp_path, capfd):
     text = log.read_text("utf-8")
     assert "automixture.xml" in text  # the Camel's warning, in the log
     assert "socket" not in text.lower()
+    assert list(work.iterdir()) == []  # no file of JSBSim's in the working folder
 
 
 def test_read_state_is_si_and_level_at_the_initial_condition():
