@@ -184,13 +184,16 @@ class _Settling:
     ripple: np.ndarray  # peak to peak over the last window
 
     def unsettled(self) -> str:
-        """The state that moves most against its tolerance, as words."""
+        """The state that moves most against its tolerance, as words (no colon: the
+        caller's message keeps its own)."""
+        if not np.all(np.isfinite(self.accelerations)):
+            return "JSBSim's accelerations became NaN, its engine model failed"
         tolerance = 0.1 * _tolerances()
         worst = int(np.argmax(self.ripple / tolerance))
         unit = "m/s²" if worst < 3 else "rad/s²"
         state = list(_STATE_INDEX)[worst].replace("dot", "̇")
         return (f"{state} still varies by {self.ripple[worst]:.2g} {unit} peak to peak over "
-                f"{_SETTLE_WINDOW_S:g} s (steady: {tolerance[worst]:.2g}): a governor or "
+                f"{_SETTLE_WINDOW_S:g} s, steady is {tolerance[worst]:.2g}, a governor or "
                 f"control system that hunts")
 
 
@@ -311,7 +314,7 @@ class _Problem:
             raise TrimFailure(
                 f"{self.fdm.model}: the engines and control systems do not settle within "
                 f"{_SETTLE_LIMIT_S:g} s at {_CONTROL_NAMES[self.outer]} {value:.3g} "
-                f"(thrust now {thrust / 1e3:.3g} kN): {settled.unsettled()}")
+                f"(thrust now {thrust / 1e3:.3g} kN; {settled.unsettled()})")
         # GetSteadyState first saves the time march where it lands on the steady state;
         # where the march still takes more than a second, it is not used again.
         self.steady_state_helps &= settled.steps * self.fdm.dt_s < 1.0
@@ -329,8 +332,8 @@ class _Problem:
         if settled.steps is None:
             raise TrimFailure(f"{self.fdm.model}: the engines do not settle again at "
                               f"{_CONTROL_NAMES[self.outer]} "
-                              f"{getattr(self.condition, self.outer):.3g}: "
-                              f"{settled.unsettled()}")
+                              f"{getattr(self.condition, self.outer):.3g} "
+                              f"({settled.unsettled()})")
         return settled.accelerations
 
     def converged(self) -> bool:
@@ -519,8 +522,8 @@ def fly_trim(trim_: Trim, dt_s: float = 1.0 / 120.0, *,
     fdm.steady_engines()
     settled = _engines_settle(fdm)
     if settled.steps is None:
-        raise TrimFailure(f"{trim_.model}: the engines do not settle at the trim again: "
-                          f"{settled.unsettled()}")
+        raise TrimFailure(f"{trim_.model}: the engines do not settle at the trim again "
+                          f"({settled.unsettled()})")
     fdm.set_trim_status(False)
     heading = None
     if atmosphere is not None:
@@ -546,7 +549,7 @@ def excess_acceleration_m_s2(trim_: Trim, throttle_norm: float) -> float:
     settled = _engines_settle(fdm)
     if settled.steps is None:
         raise TrimFailure(f"{trim_.model}: the engines do not settle at throttle "
-                          f"{throttle_norm:g}: {settled.unsettled()}")
+                          f"{throttle_norm:g} ({settled.unsettled()})")
     return float(settled.accelerations[0])
 
 
