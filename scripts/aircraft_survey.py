@@ -199,8 +199,9 @@ def _table(rows: list[dict]) -> str:
             + f" | {r.get('category', '')} | {r.get('simulator', '')} | {len(r['warnings'])} "
             f"| {r.get('cpu_s', '')} | {design} | {reason.replace('|', '/')} |")
     works = sum(r["status"] == 0 and r.get("validation") == "passes" for r in rows)
-    summary = (f"\n{works} of {len(rows)} fixed-wing aircraft work "
-               f"({100.0 * works / len(rows):.0f} %). Not fixed-wing, not surveyed: "
+    summary = (f"\n{works} of {len(rows)} surveyed fixed-wing aircraft work "
+               f"({100.0 * works / len(rows):.0f} %; the library has "
+               f"{len(fixed_wing_aircraft())}). Not fixed-wing, not surveyed: "
                + ", ".join(f"{k} ({v})" for k, v in NOT_FIXED_WING.items()) + ".\n")
     return head + "\n".join(lines) + "\n" + summary
 

@@ -1,8 +1,10 @@
 """Maneuvers scaled to an aircraft always pass their own validation and keep to its bounds.
 
-Two checks without JSBSim: a property over the whole range of trims and performances
-(hypothesis), and the survey's aircraft from their cached scaling inputs
-(``tests/data/aircraft_survey.json``, written by ``scripts/aircraft_survey.py``).
+Checks without JSBSim: a property over the whole range of trims and performances
+(hypothesis), the survey's aircraft from their cached scaling inputs
+(``tests/data/aircraft_survey.json``, written by ``scripts/aircraft_survey.py``), and the
+files that ``from-jsbsim`` wrote for each of them (``tests/data/survey/<aircraft>/``),
+read back through their own validators.
 """
 
 from __future__ import annotations
@@ -14,15 +16,18 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
+from cuebench.bench.design.config import load_design_config
+from cuebench.pilot.jsbsim_aircraft import fixed_wing_aircraft
 from cuebench.pilot.jsbsim_model import LinearModel
 from cuebench.pilot.jsbsim_trim import Trim
 from cuebench.pilot.maneuver_scaling import LOAD_FACTOR_LIMITS, Performance, scaled_maneuvers
-from cuebench.pilot.maneuvers import ManeuverSet, profile_rates
+from cuebench.pilot.maneuvers import ManeuverSet, load_maneuvers, profile_rates
 from cuebench.pilot.parameter_files import parameters_from_mapping, parameters_to_mapping
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 SURVEY = Path(__file__).parent / "data" / "aircraft_survey.json"
+SURVEY_FILES = Path(__file__).parent / "data" / "survey"
 G = 9.80665
 
 
@@ -77,15 +82,45 @@ def _survey_rows() -> list[dict]:
     return [row for row in json.loads(SURVEY.read_text("utf-8")) if "scaling_inputs" in row]
 
 
-@pytest.mark.parametrize("row", _survey_rows(), ids=lambda row: row["aircraft"])
-def test_every_surveyed_aircraft_gets_a_valid_maneuver_set(row):
+def _trim_and_limits(row: dict) -> tuple[Trim, Performance]:
     inputs = row["scaling_inputs"]
     trim = Trim(row["aircraft"], inputs["airspeed_m_s"], inputs["altitude_m"],
                 inputs["throttle_norm"], inputs["alpha_rad"], inputs["alpha_rad"],
                 inputs["pitch_command_norm"], 0.0)
-    limits = Performance(*inputs["climb_rate_limits_m_s"], tuple(inputs["load_factor_limits"]))
+    return trim, Performance(*inputs["climb_rate_limits_m_s"],
+                             tuple(inputs["load_factor_limits"]))
+
+
+@pytest.mark.parametrize("row", _survey_rows(), ids=lambda row: row["aircraft"])
+def test_every_surveyed_aircraft_gets_a_valid_maneuver_set(row):
+    inputs = row["scaling_inputs"]
+    trim, limits = _trim_and_limits(row)
     linear = _linear(trim, inputs["pitch_numerator"], inputs["pitch_denominator"],
                      inputs["pitch_nose_up_sign"])
     for scale in (1.0, 0.5, 0.25):
         _check(scaled_maneuvers(linear, inputs["ranges"], "x.toml", limits, scale), trim, limits)
 
+
+@pytest.mark.parametrize("row", _survey_rows(), ids=lambda row: row["aircraft"])
+def test_every_surveyed_aircraft_s_files_pass_their_own_validation(row):
+    # What from-jsbsim wrote: the design reads (aircraft, maneuvers checked against the
+    # aircraft, simulator class), and its maneuvers keep to the aircraft's bounds.
+    model = row["aircraft"]
+    config = load_design_config(SURVEY_FILES / model / f"{model}_design.toml")
+    assert config.simulator.name == row["simulator"]
+    trim, limits = _trim_and_limits(row)
+    _check(load_maneuvers(SURVEY_FILES / model / f"{model}_maneuvers.toml"), trim, limits)
+
+
+def test_every_surveyed_aircraft_works_or_says_why():
+    # Each row is an aircraft of JSBSim's fixed-wing library; one that works (exit 0) has
+    # files that pass their own validation, stored for the test above; one that does not
+    # names its reason in one line.
+    rows = json.loads(SURVEY.read_text("utf-8"))
+    assert rows and {row["aircraft"] for row in rows} <= set(fixed_wing_aircraft())
+    for row in rows:
+        if row["status"] == 0:
+            assert row["validation"] == "passes", row["aircraft"]
+            assert (SURVEY_FILES / row["aircraft"] / f"{row['aircraft']}_design.toml").exists()
+        else:
+            assert row["reason"] and "\n" not in row["reason"] and len(row["reason"]) < 400
