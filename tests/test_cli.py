@@ -65,18 +65,18 @@ print("\\n".join(_tree(cli.build_parser(modules))))
 
 
 def test_the_tree_is_the_same_whatever_the_order_of_imports_and_modules():
+    """A fresh interpreter that imports the command modules in reverse order and builds
+    the tree from them in that order builds this process's tree (built from them in
+    their order, after the imports of the test collection's order)."""
     names = [module.__name__ for module in COMMAND_MODULES]
-    trees = []
-    for order in (names, names[::-1]):
-        out = subprocess.run([sys.executable, "-c", _BUILD, *order], capture_output=True,
-                             text=True, check=True, cwd=Path(__file__).parent)
-        trees.append(out.stdout)
-    assert trees[0] == trees[1]
+    out = subprocess.run([sys.executable, "-c", _BUILD, *names[::-1]], capture_output=True,
+                         text=True, check=True, cwd=Path(__file__).parent)
+    tree = out.stdout
     algorithm = "washout run ['--algorithm'] default='classical' choices=('classical', 'mpc')"
-    assert algorithm in trees[0]
+    assert algorithm in tree
     tune = "washout tune handler=cuebench.models.codesign.tuning_cli._tune"  # models layer
-    assert tune in trees[0]
-    assert _tree(build_parser()) == trees[0].splitlines()
+    assert tune in tree
+    assert _tree(build_parser()) == tree.splitlines()
 
 
 def test_a_command_declared_twice_or_outside_the_tree_is_refused():
