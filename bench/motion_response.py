@@ -20,6 +20,7 @@ limit plus :data:`washout.cue_fidelity.DESIGN_CORRELATION_MARGIN`.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,10 +76,21 @@ def multisine_trajectory(dof: int, duration_s: float = SETTLE_S + PERIOD_S
 
 def multisine_runs(geometry: HexapodGeometry,
                    physics: BenchPhysics | None = None) -> tuple[VerifyResult, ...]:
-    """The bench runs of :func:`multisine_trajectory` for each pose component in turn."""
-    physics = physics if physics is not None else BenchPhysics(geometry)
+    """The bench runs of :func:`multisine_trajectory` for each pose component in turn.
+
+    Without ``physics`` (a bench of ``geometry`` with the default settings) the runs are
+    memoised per geometry: a design measures its final base in the co-design's cue
+    fidelity, the base-dynamics check and the verification. Do not change them.
+    """
+    if physics is None:
+        return _default_bench_runs(geometry)
     return tuple(verify_trajectory(geometry, multisine_trajectory(dof), physics=physics)
                  for dof in range(len(POSE_DOFS)))
+
+
+@functools.lru_cache(maxsize=8)
+def _default_bench_runs(geometry: HexapodGeometry) -> tuple[VerifyResult, ...]:
+    return multisine_runs(geometry, BenchPhysics(geometry))
 
 
 def period_window(time_s: np.ndarray) -> np.ndarray:

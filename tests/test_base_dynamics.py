@@ -6,7 +6,11 @@ import mujoco
 import numpy as np
 import pytest
 from cuebench.bench.base_resonance import resonance_check
-from cuebench.bench.motion_response import MEASURED_FREQUENCIES_RAD_S, measure_motion_response
+from cuebench.bench.motion_response import (
+    MEASURED_FREQUENCIES_RAD_S,
+    measure_motion_response,
+    multisine_runs,
+)
 from cuebench.models import names
 from cuebench.models.actuator import ActuatorStiffness, ActuatorStiffnessError
 from cuebench.models.base_dynamics import (
@@ -48,6 +52,18 @@ def test_model_response_agrees_with_the_benchs(bench_multisine, name) -> None:
     model = model_motion_response(geometry, MEASURED_FREQUENCIES_RAD_S).response
     assert_allclose(np.abs(model), np.abs(measured), atol=0.03)
     assert np.max(np.abs(np.degrees(np.angle(model / measured)))) < 6.0
+
+
+def test_default_bench_runs_are_measured_once_and_equal_an_explicit_benchs(
+        bench_multisine) -> None:
+    """Without a bench given, a geometry's multisine runs are measured once (a design asks
+    for its final base's three times) and are those of a fresh default bench, bit for bit."""
+    geometry, _, runs = bench_multisine("baseline")
+    first = multisine_runs(geometry)
+    assert multisine_runs(geometry) is first
+    for ours, theirs in zip(first, runs, strict=True):
+        np.testing.assert_array_equal(ours.log.platform_pose, theirs.log.platform_pose)
+        np.testing.assert_array_equal(ours.log.leg_forces_n, theirs.log.leg_forces_n)
 
 
 def test_heave_mode_of_a_symmetric_base_is_the_hand_calculation() -> None:
