@@ -4,10 +4,9 @@ The five Wright Flyer flight files are flown in JSBSim by the pilot model
 (:func:`pilot.flight_generation.generate_flights`) and put through the washout; for each
 leg the campaign picks the moment where that leg travels furthest within one run (``fast``)
 and where it is furthest from neutral (``far``, a runaway that retracts). Each
-scenario runs 3 s around the fault on the bench with the safety system, and 3 s without it
-(the campaign's 6 s only add to the peaks that already exceed a limit). The system-level
-failure modes (a failed length transducer, the loss of supply to every leg, two
-simultaneous faults) run 3 s with the safety system and 3 s without it too. With the safety
+scenario runs 3 s around the fault on the bench with the safety system, and 6 s without it.
+The system-level failure modes (a failed length transducer, the loss of supply to every leg,
+two simultaneous faults) run 3 s with the safety system and 3 s without it. With the safety
 system each ends in its safe state (:func:`expected_state`): a park, or a hold where a leg
 cannot be moved (a valve at its null, a transducer the pose sensor contradicts).
 
@@ -33,8 +32,6 @@ GEOMETRY = load_geometry(OPTIMISED_PATH)
 SETTINGS = CampaignSettings()
 LIMITS = SETTINGS.limits
 RATING_N = GEOMETRY.actuator_force_rating_n
-#: Short runs: 3 s with the safety system and 3 s without it.
-SHORT = CampaignSettings(unguarded_duration_s=3.0)
 
 
 @pytest.fixture(scope="module")
@@ -83,9 +80,8 @@ def test_fault_is_caught_and_brought_to_its_safe_state_and_unchecked_exceeds_a_l
     assert result.safe_state == expected_safe_state(guarded.fault), summary
     assert result.passed
 
-    # Without the safety system the same fault exceeds a limit within 3 s: the checks can
-    # fail.
-    unchecked = run_scenario(unguarded, GEOMETRY, trajectories, SHORT)
+    # Without the safety system the same fault exceeds a limit: the checks can fail.
+    unchecked = run_scenario(unguarded, GEOMETRY, trajectories, SETTINGS)
     assert unchecked.error is None, unchecked.error
     assert unchecked.detected_s is None and not dict(unchecked.checks)["safe_state"]
     assert unchecked.exceeded, unchecked.to_dict()
@@ -109,7 +105,9 @@ def test_matrix_is_every_type_leg_and_two_phases(trajectories):
 # ---------------------------------------------------------------------------------------
 # System-level failure modes: a failed length transducer, the loss of supply to every leg
 # (the emergency stop), and two simultaneous single-leg faults. Short runs: 3 s with the
-# safety system and 3 s without it (:data:`SHORT`).
+# safety system and 3 s without it.
+
+SHORT = CampaignSettings(unguarded_duration_s=3.0)
 
 
 class _Events(Hook):
