@@ -182,6 +182,12 @@ class SafetyParameters:
     command_watchdog_s: float = 0.025
     command_acceleration_limit_m_s2: float = GRAVITY_M_S2
 
+    @property
+    def stroke_reserve_m(self) -> float:
+        """Room a healthy run needs at each end of the stroke [m]: the length margin plus
+        the tracking threshold (:func:`followable`)."""
+        return self.leg_length_margin_m + self.tracking_error_limit_m
+
     def __post_init__(self) -> None:
         require_range("tracking_error_limit_m", self.tracking_error_limit_m, 0.0, 0.1,
                       open_low=True, error=SafetyError)
@@ -391,7 +397,7 @@ def followable(lengths: np.ndarray, speeds: np.ndarray, geometry: HexapodGeometr
     lengths, speeds : ndarray
         Commanded leg lengths [m] and leg velocities [m/s], any shape.
     """
-    margin = safety.leg_length_margin_m + safety.tracking_error_limit_m
+    margin = safety.stroke_reserve_m
     fastest = (safety.leg_velocity_fraction * geometry.actuator_velocity_rating_m_s
                - safety.velocity_tracking_limit_m_s)
     return bool(np.all(lengths >= geometry.leg_min_length_m + margin)

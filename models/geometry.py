@@ -277,6 +277,26 @@ class HexapodGeometry:
         """Return a copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def with_stroke(self, stroke_m: float) -> HexapodGeometry:
+        """The same joints and neutral pose on actuators of another stroke [m].
+
+        The mean neutral leg length keeps its place in the stroke (a fraction of it
+        from the retracted end), so a shorter actuator loses travel at both ends in
+        proportion. Raises :class:`GeometryError` when the neutral pose is then out of
+        reach of a leg.
+
+        Examples
+        --------
+        >>> geometry = load_geometry()
+        >>> round(geometry.with_stroke(0.1).stroke_m, 12)
+        0.1
+        """
+        require_positive("stroke_m", stroke_m, GeometryError)
+        mean = float(np.mean(self.neutral_leg_lengths_m))
+        retracted = mean - (mean - self.leg_min_length_m) * stroke_m / self.stroke_m
+        return self.replace(leg_min_length_m=retracted,
+                            leg_max_length_m=retracted + float(stroke_m))
+
 
 def concentric_joints(
     base_radius_m: tuple[float, float],

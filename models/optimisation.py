@@ -84,6 +84,7 @@ __all__ = [
     "OptimisationError",
     "OptimisationResult",
     "SearchBox",
+    "assess_geometry",
     "envelope_load_check",
     "layout_geometry",
     "layout_variables",
@@ -450,6 +451,33 @@ def _distinct_best(points: np.ndarray, energies: np.ndarray, low: np.ndarray,
     return chosen
 
 
+def _design(search: _Search, geometry: HexapodGeometry, variables: np.ndarray) -> Design:
+    """``geometry`` (of layout ``variables``) judged at full resolution by ``search``."""
+    objective = workspace_objective(geometry, search.envelope)
+    judged = search.judge(geometry, objective.objective)
+    force, velocity = 1.0 - judged.margins[2], 1.0 - judged.margins[3]
+    margins = {name: margin for name, margin in zip(CONSTRAINTS, judged.margins, strict=True)
+               if math.isfinite(margin)}
+    return Design(geometry, objective, force, velocity,
+                  _metres(variables, geometry.stroke_m), judged.dynamics, margins)
+
+
+def assess_geometry(geometry: HexapodGeometry, envelope: MotionEnvelope,
+                    constraints: DynamicConstraints | None = None,
+                    cue_fidelity: GeometryMargin | None = None) -> Design:
+    """One base judged as :func:`optimise_geometry` judges its designs: k on ``envelope``
+    at full resolution and every constraint's margin (met where ≥ 0).
+
+    Examples
+    --------
+    >>> design = assess_geometry(load_geometry(), envelope)  # doctest: +SKIP
+    >>> design.objective.objective, design.margins["natural_frequency"]  # doctest: +SKIP
+    """
+    search = _Search(geometry, envelope, geometry.stroke_m, None, 0,
+                     constraints or DynamicConstraints(), cue_fidelity)
+    return _design(search, geometry, layout_variables(geometry))
+
+
 def optimise_geometry(
     template: HexapodGeometry,
     envelope: MotionEnvelope,
@@ -559,17 +587,10 @@ def optimise_geometry(
         variables, stroke = search.split(x)
         if stroke_m is None:
             stroke = _smallest_stroke(template, envelope, variables, stroke)
-        geometry = layout_geometry(template, variables, stroke)
-        objective = workspace_objective(geometry, envelope)
-        judged = search.judge(geometry, objective.objective)
-        if min(judged.margins) < 0.0:
+        design = _design(search, layout_geometry(template, variables, stroke), variables)
+        if min(design.margins.values()) < 0.0:
             continue  # met the constraints at the search's resolution, not at full
-        force, velocity = 1.0 - judged.margins[2], 1.0 - judged.margins[3]
-        margins = {name: margin for name, margin in zip(CONSTRAINTS, judged.margins, strict=True)
-                   if math.isfinite(margin)}
-        found.append(Design(geometry, objective, force, velocity,
-                            _metres(variables, stroke),
-                            judged.dynamics, margins))
+        found.append(design)
     if stroke_m is None:
         found.sort(key=lambda d: (d.objective.objective < 1.0, d.geometry.stroke_m))
     else:

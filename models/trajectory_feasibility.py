@@ -38,10 +38,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from cuebench.models.geometry import HexapodGeometry
+from cuebench.models.geometry import GeometryError, HexapodGeometry
 from cuebench.models.kinematics import inverse_kinematics, leg_forces, leg_velocities
-from cuebench.models.workspace import MARGIN_NAMES, workspace_margins
+from cuebench.models.workspace import MARGIN_NAMES, workspace_margins, workspace_objective
 from cuebench.pilot.validation import InputError, require_range
+from cuebench.washout.envelope import MotionEnvelope
 from cuebench.washout.simulator_trajectory import SimulatorTrajectory
 
 __all__ = [
@@ -52,6 +53,8 @@ __all__ = [
     "actuator_peaks",
     "feasibility_margin",
     "trajectory_feasibility",
+    "usable_base",
+    "usable_objective",
 ]
 
 #: Share of the stroke kept free at each end of the actuator.
@@ -173,7 +176,8 @@ def trajectory_feasibility(
     Examples
     --------
     >>> from cuebench.models.geometry import load_geometry
-    >>> from cuebench.washout.simulator_trajectory import SimulatorTrajectory
+    >>> from cuebench.washout.envelope import MotionEnvelope
+from cuebench.washout.simulator_trajectory import SimulatorTrajectory
     >>> import numpy as np
     >>> still = SimulatorTrajectory(np.arange(3.0), np.zeros((3, 6)), np.zeros((3, 6)),
     ...                             np.zeros((3, 6)))
@@ -288,3 +292,32 @@ def actuator_peaks(geometry: HexapodGeometry,
         force = max(force, float(np.max(np.abs(forces), initial=0.0)))
         power = max(power, float(np.max(np.abs(forces * rates), initial=0.0)))
     return ActuatorPeaks(force, power, force / geometry.actuator_force_rating_n)
+
+
+def usable_base(geometry: HexapodGeometry,
+                stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION) -> HexapodGeometry:
+    """``geometry`` with the reserve taken off each end of its stroke: legs in
+    [L_min + m·s, L_max − m·s], the range that trajectories may use (module docstring).
+
+    Raises :class:`models.geometry.GeometryError` when the neutral pose leaves that range.
+    """
+    require_range("stroke_margin_fraction", stroke_margin_fraction, 0.0, 0.5, open_high=True)
+    reserve = stroke_margin_fraction * geometry.stroke_m
+    return geometry.replace(leg_min_length_m=geometry.leg_min_length_m + reserve,
+                            leg_max_length_m=geometry.leg_max_length_m - reserve)
+
+
+def usable_objective(geometry: HexapodGeometry, envelope: MotionEnvelope,
+                     stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION) -> float:
+    """Largest scale k of ``envelope`` in the base's usable workspace: the paper's workspace
+    objective (:func:`models.workspace.workspace_objective`) on :func:`usable_base`, 0 when
+    its neutral pose is out of that range.
+
+    k ≥ 1 means every pose of the envelope keeps the stroke's reserve at both ends; k
+    much above 1, a base larger than the cues it gives need.
+    """
+    try:
+        base = usable_base(geometry, stroke_margin_fraction)
+    except GeometryError:
+        return 0.0
+    return workspace_objective(base, envelope).objective

@@ -32,6 +32,12 @@ from cuebench.models.codesign.codesign import (
     room_margin,
 )
 from cuebench.models.geometry import BASELINE_PATH, load_geometry
+from cuebench.models.trajectory_feasibility import (
+    DEFAULT_STROKE_MARGIN_FRACTION,
+    feasibility_margin,
+    usable_objective,
+)
+from cuebench.models.workspace import workspace_objective
 from cuebench.pilot.aircraft import load_aircraft
 from cuebench.pilot.flight_file import read_flight_file
 from cuebench.pilot.validation import InputError
@@ -39,7 +45,7 @@ from cuebench.washout.washout_parameters import WRIGHT_FLYER_OPTIMAL_PATH, load_
 
 
 def _pass(k, cost):
-    return SimpleNamespace(k=k, tuning=SimpleNamespace(cost=cost))
+    return SimpleNamespace(k_usable=k, tuning=SimpleNamespace(cost=cost))
 
 
 def test_loop_ends_only_when_the_envelope_fills_the_base():
@@ -68,14 +74,14 @@ def test_room_follows_k_then_bisects_between_a_shortfall_and_a_surplus():
     """room·k while only one side is known; the geometric mean of the nearest rooms that
     gave k < 1 and k > 1 + slack once both are (the quick design's 0.77 → k 3.2)."""
     room = SimpleNamespace
-    assert next_room([room(room=1.0, k=0.765)]) == pytest.approx(0.765)
-    assert next_room([room(room=1.0, k=2.0)]) == 1.0
-    assert next_room([room(room=0.5, k=1.5)]) == pytest.approx(0.75)
-    passes = [room(room=1.0, k=0.765), room(room=0.765, k=3.2)]
+    assert next_room([room(room=1.0, k_usable=0.765)]) == pytest.approx(0.765)
+    assert next_room([room(room=1.0, k_usable=2.0)]) == 1.0
+    assert next_room([room(room=0.5, k_usable=1.5)]) == pytest.approx(0.75)
+    passes = [room(room=1.0, k_usable=0.765), room(room=0.765, k_usable=3.2)]
     assert next_room(passes) == pytest.approx((1.0 * 0.765) ** 0.5)
-    passes.append(room(room=0.875, k=0.95))  # still short: the upper bound comes down
+    passes.append(room(room=0.875, k_usable=0.95))  # still short: the upper bound comes down
     assert next_room(passes) == pytest.approx((0.875 * 0.765) ** 0.5)
-    assert next_room([room(room=0.8, k=float("nan"))]) == 0.8
+    assert next_room([room(room=0.8, k_usable=float("nan"))]) == 0.8
 
 
 def test_room_scales_the_usable_stroke():
@@ -162,7 +168,9 @@ def test_geometry_step_keeps_the_base_when_no_optimised_base_can_give_the_cues(
         wright_flyer_flight_dir, tmp_path, accept):
     """A cue fidelity that fails on every base but the start one: the loop stays on the
     start base and counts every candidate it passed over; one that holds everywhere: the
-    loop takes the optimised base whenever it holds more of the envelope."""
+    loop takes the optimised base whenever it holds more of the envelope. Either way the
+    pass's base holds its envelope ~2× over: the same joints get the shortest stroke that
+    the envelope fills, a usable k of 1.075 (the band's middle) by an independent evaluation."""
     flight_subset(wright_flyer_flight_dir, ["bank_and_turn"], tmp_path)
     flights = [read_flight_file(p) for p in sorted(tmp_path.glob("*.csv"))]
     start = load_geometry(BASELINE_PATH)
@@ -181,14 +189,37 @@ def test_geometry_step_keeps_the_base_when_no_optimised_base_can_give_the_cues(
     iteration = result.iterations[0]
     if accept:
         assert iteration.rejected_geometries == 0
-        assert result.k >= iteration.k_before
+        assert iteration.k >= iteration.k_before
     else:
         assert iteration.rejected_geometries >= 1
         assert iteration.rejected_geometries <= GEOMETRY_CANDIDATES
         # The start base as the fidelity above judges it (np.allclose's tolerances): the
         # search's own copy of it differs by rounding, and so does its k (2.4e-7 measured).
-        np.testing.assert_allclose(result.k, iteration.k_before, rtol=1e-6)
-        np.testing.assert_allclose(result.geometry.base_joints_m, start.base_joints_m,
+        np.testing.assert_allclose(iteration.k, iteration.k_before, rtol=1e-6)
+        np.testing.assert_allclose(iteration.geometry.base_joints_m, start.base_joints_m,
                                    rtol=1e-5, atol=1e-8)
-        np.testing.assert_allclose(result.geometry.platform_joints_m, start.platform_joints_m,
+        np.testing.assert_allclose(iteration.geometry.platform_joints_m, start.platform_joints_m,
                                    rtol=1e-5, atol=1e-8)
+    # The fitted stroke: the pass's base and washout, shorter actuators.
+    assert iteration.k_usable > 1.0 + result.k_slack
+    assert result.ended == "fitted stroke" and result.converged
+    fitted = result.iterations[-1]
+    assert fitted.fitted_stroke and fitted.tuning is iteration.tuning
+    np.testing.assert_array_equal(result.geometry.base_joints_m, iteration.geometry.base_joints_m)
+    np.testing.assert_array_equal(result.geometry.platform_joints_m,
+                                  iteration.geometry.platform_joints_m)
+    assert result.geometry.stroke_m < iteration.geometry.stroke_m
+    assert result.layout_stroke_m == iteration.geometry.stroke_m
+    # Usable k by hand: the fitted base's legs with 10 % of the stroke off each end.
+    reserve = DEFAULT_STROKE_MARGIN_FRACTION * result.geometry.stroke_m
+    usable = result.geometry.replace(
+        leg_min_length_m=result.geometry.leg_min_length_m + reserve,
+        leg_max_length_m=result.geometry.leg_max_length_m - reserve)
+    k = workspace_objective(usable, iteration.envelope).objective
+    np.testing.assert_allclose([result.k_usable, k], 1.075, atol=1e-3)  # brentq's xtol 1e-5 m
+    assert result.k == workspace_objective(result.geometry, iteration.envelope).objective
+    shorter = iteration.geometry.with_stroke(0.99 * result.geometry.stroke_m)
+    assert usable_objective(shorter, iteration.envelope) < 1.075
+    margin = feasibility_margin(result.geometry, DEFAULT_STROKE_MARGIN_FRACTION)(
+        iteration.trajectories)
+    assert margin >= 0.0 and margin == pytest.approx(result.final_margin, abs=1e-12)

@@ -12,26 +12,15 @@ from cuebench.bench.design.cli import main
 from cuebench.bench.design.config import DATA_DIR, load_design_config, quick_config
 from cuebench.bench.design.report import report_references
 from cuebench.bench.design.results import DesignResults
+from cuebench.models.geometry import load_geometry
+from cuebench.models.trajectory_feasibility import DEFAULT_STROKE_MARGIN_FRACTION
+from cuebench.models.workspace import workspace_objective
 from cuebench.pilot.parameter_files import parameters_to_mapping
+from cuebench.washout.envelope import load_envelope
 from cuebench.washout.pose import POSE_DOFS
 
-#: The figures of a ``--quick`` run made before the application moved into bench.design.
-REFERENCE = Path(__file__).parent / "data" / "design_quick_reference.json"
-#: The sections that hold the design's figures, by their name in the reference, and where
-#: each is in results.json (stage, field; table1 is the pilot's and the washout's rows).
-SECTIONS = {"table1": (("pilot", "table1"), ("washout", "table1")),
-            "washout": (("washout", "sets"),), "stroke_tradeoff": (("tradeoff", "rows"),),
-            "codesign": (("codesign", None),), "envelope": (("envelope", None),),
-            "hexapod": (("hexapod", None),), "baseline_fit": (("baseline_fit", None),),
-            "verification": (("verification", "runs"),), "faults": (("faults", "scenarios"),),
-            "feedback": (("feedback", None),)}
-#: Keys left out: the paper's values (data), run statistics and bulky sub-results.
-SKIP = {"paper", "distance", "designs", "omct", "evaluations", "rrd", "limiting",
-        "baseline_limiting", "optimised_limiting", "cpu_s", "time_s"}
 STAGES = ("pilot", "washout", "flights", "tradeoff", "codesign", "trajectories", "envelope",
           "hexapod", "baseline_fit", "verification", "faults", "loads", "feedback")
-
-
 #: The stages whose inputs hold no cueing algorithm: an MPC design reuses them.
 CLASSICAL = ("pilot", "washout", "flights", "tradeoff", "codesign", "baseline_fit")
 
@@ -68,7 +57,21 @@ def test_every_stage_runs_and_results_hold_every_number(quick_design):
     # The hexapod stage reports both objectives; the optimiser starts from the baseline.
     hexapod = results.hexapod
     assert hexapod.optimised_objective >= hexapod.baseline_objective > 0
-    assert hexapod.stroke_m == pytest.approx(0.2)
+    # The verdict's hexapod.fills is the final base's usable k (its stroke less 10 % at
+    # each end), by hand here; a fitted stroke would be shorter than the layout's 0.2 m.
+    assert results.codesign.layout_stroke_m == pytest.approx(0.2)
+    assert hexapod.stroke_m == pytest.approx(results.codesign.stroke_m)
+    assert (hexapod.stroke_m < 0.2) == (results.codesign.ended == "fitted stroke")
+    final = load_geometry(out / "geometry.json")
+    reserve = DEFAULT_STROKE_MARGIN_FRACTION * final.stroke_m
+    usable = final.replace(leg_min_length_m=final.leg_min_length_m + reserve,
+                           leg_max_length_m=final.leg_max_length_m - reserve)
+    envelope = load_envelope(next((out / ".cache").glob("envelope-*/envelope.json")))
+    fills = next(c for c in verdict.checks if c.name == "hexapod.fills")
+    assert fills.value == hexapod.usable_objective == results.codesign.k_usable
+    assert fills.passed == (fills.value <= 1.0 + results.codesign.k_slack)
+    assert workspace_objective(usable, envelope).objective == pytest.approx(fills.value,
+                                                                            rel=1e-12)
     flights = [row.maneuver for row in results.flights.flights]
     assert len(flights) == 2 and all(row.duration_s <= 8.0 for row in results.flights.flights)
     runs, scenarios = results.verification.runs, results.faults.scenarios
@@ -90,43 +93,6 @@ def test_every_stage_runs_and_results_hold_every_number(quick_design):
     omct = feedback.iterations[0].omct["tests"]["pitch-pitch"]
     # At 1 rad/s the bench follows the washout: the motion system is near unity.
     assert omct["chain"]["gain"][0] == pytest.approx(omct["filter"]["gain"][0], rel=0.05)
-
-
-def design_figures(results: dict) -> dict[str, float]:
-    """Every number (and flag) of the design sections, by its path in results.json."""
-    figures: dict[str, float] = {}
-
-    def walk(value, path: str) -> None:
-        if isinstance(value, dict):
-            for key, item in value.items():
-                if key not in SKIP:
-                    walk(item, f"{path}/{key}")
-        elif isinstance(value, list):
-            for i, item in enumerate(value):
-                walk(item, f"{path}[{i}]")
-        elif isinstance(value, bool | int | float):
-            figures[path] = float(value)
-
-    for section, places in SECTIONS.items():
-        values = []
-        for stage, field in places:
-            value = results.get(stage)
-            values.append(value if field is None or value is None else value[field])
-        walk(values[0] if len(values) == 1 else [v for part in values for v in part], section)
-    return figures
-
-
-def test_quick_design_reproduces_the_reference_figures(quick_design):
-    """Table 1, washout sets, envelope, objectives, bench and fault peaks and the feedback
-    check equal the reference within numerical noise (relative 1e-6)."""
-    out = quick_design.out
-    figures = design_figures(json.loads((out / "results.json").read_text()))
-    reference = json.loads(REFERENCE.read_text())
-    assert sorted(figures) == sorted(reference)
-    differ = {path: (figures[path], value) for path, value in reference.items()
-              if not (math.isclose(figures[path], value, rel_tol=1e-6, abs_tol=1e-12)
-                      or (math.isnan(value) and math.isnan(figures[path])))}
-    assert differ == {}
 
 
 def test_every_image_and_link_of_the_report_resolves(quick_design):

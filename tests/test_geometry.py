@@ -99,3 +99,29 @@ def test_concentric_layouts_are_symmetric_and_round_trip(rbf, rpf, rba, rpa, sb,
     assert list(geometry.mirror_legs()) == [5, 4, 3, 2, 1, 0]
     np.testing.assert_allclose(np.hypot(*geometry.base_joints[[0, 1, 4, 5], :2].T), rbf)
     np.testing.assert_allclose(geometry.base_joints[[0, 1, 4, 5], 2], -dz)
+
+
+@given(st.floats(0.02, 0.6))
+def test_another_stroke_keeps_the_joints_and_the_neutral_poses_place_in_it(baseline, stroke):
+    """with_stroke: the same joints and neutral height, the given stroke exactly (1e-12 m),
+    and the mean neutral leg length at the same fraction of the stroke (1e-9)."""
+    other = baseline.with_stroke(stroke)
+    np.testing.assert_array_equal(other.base_joints_m, baseline.base_joints_m)
+    np.testing.assert_array_equal(other.platform_joints_m, baseline.platform_joints_m)
+    assert other.neutral_height_m == baseline.neutral_height_m
+    assert other.stroke_m == pytest.approx(stroke, abs=1e-12)
+
+    def place(geometry):
+        return (np.mean(geometry.neutral_leg_lengths_m) - geometry.leg_min_length_m) \
+            / geometry.stroke_m
+
+    assert place(other) == pytest.approx(place(baseline), abs=1e-9)
+
+
+def test_a_stroke_too_short_for_the_neutral_pose_is_refused(baseline):
+    """The baseline's six neutral legs differ by 0.74 µm, so 10 nm of stroke cannot hold
+    them all; and a stroke must be positive."""
+    with pytest.raises(GeometryError, match="neutral pose unreachable: leg"):
+        baseline.with_stroke(1e-8)
+    with pytest.raises(GeometryError, match="stroke_m"):
+        baseline.with_stroke(0.0)

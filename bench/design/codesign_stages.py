@@ -102,7 +102,8 @@ def pass_settings(config, budget: str) -> PassSettings:
     codesign = config.codesign
     return PassSettings(budget=budget, optimiser_iterations=codesign.optimiser_iterations,
                         population=codesign.population, seed=config.hexapod.seed,
-                        constraints=config.hexapod.constraints, box=search_box(config))
+                        constraints=config.hexapod.constraints, box=search_box(config),
+                        min_reserve_m=config.faults.safety.stroke_reserve_m)
 
 
 #: The trade-off's passes, by stroke, for the co-design (a pickle in the stage's folder).

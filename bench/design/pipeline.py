@@ -116,6 +116,7 @@ from cuebench.models.codesign.cueing_comparison import compare_cueing
 from cuebench.models.codesign.mpc_envelope import fit_mpc_to_base
 from cuebench.models.geometry import load_geometry, save_geometry
 from cuebench.models.optimisation import optimise_geometry, scaled_stroke
+from cuebench.models.trajectory_feasibility import usable_objective
 from cuebench.models.workspace import workspace_objective
 from cuebench.models.workspace_plot import plot_rotation_slices, plot_translation_workspace
 from cuebench.pilot.code_version import code_digest
@@ -373,13 +374,17 @@ def _hexapod_stage(context: StageContext, directory: Path) -> StageOutput[Hexapo
 
     The attachment points were optimised (stroke fixed) inside the co-design loop
     (:func:`models.codesign.codesign.co_design`); this stage reports k of the start base (the
-    baseline at the final stroke) and of the final base on the final envelope, their
+    baseline at the co-design's stroke, on the final base's actuators when the co-design
+    fitted their stroke) and of the final base on the final envelope, their
     natural frequencies (model and bench) and the constraint that binds the final base.
     """
     settings = context.config.hexapod
     codesign = context.upstream["codesign"]
     final = load_geometry(codesign.path("geometry.json"))
-    baseline = scaled_stroke(baseline_geometry(context.config), final.stroke_m)
+    layout = codesign.result.layout_stroke_m or final.stroke_m
+    baseline = scaled_stroke(baseline_geometry(context.config), layout)
+    if final.stroke_m != layout:  # the co-design fitted the stroke: the same actuators
+        baseline = baseline.with_stroke(final.stroke_m)
     envelope = load_envelope(context.upstream["envelope"].path("envelope.json"))
     before = workspace_objective(baseline, envelope)
     after = workspace_objective(final, envelope)
@@ -416,6 +421,7 @@ def _hexapod_stage(context: StageContext, directory: Path) -> StageOutput[Hexapo
         binding=codesign.result.iterations[-1].binding,
         constraint_margins=dict(codesign.result.iterations[-1].constraint_margins),
         min_natural_frequency_hz=settings.min_natural_frequency_hz,
+        usable_objective=usable_objective(final, envelope),
     )
     designs = {"baseline": baseline, "optimised": final}
     plot_translation_workspace(designs, envelope, directory / "fig13_workspace.png")

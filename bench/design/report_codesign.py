@@ -56,6 +56,8 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 #: What ended the loop, in words (:data:`models.codesign.codesign.ENDINGS`).
 _ENDINGS = {
     "filled": "the envelope fills the base (1 ≤ k ≤ 1 + slack)",
+    "fitted stroke": "more room did not lower the cost: the last pass's base keeps its joints "
+                     "on actuators of the stroke that its envelope fills (1 ≤ k ≤ 1 + slack)",
     "smaller stroke": "more room did not lower the cost: the design ends on the trade-off's "
                       "smaller stroke",
     "no gain": "more room did not lower the cost, and the trade-off has no smaller stroke",

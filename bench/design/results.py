@@ -343,6 +343,9 @@ class CodesignIteration(Record):
     binding: str | None = None
     peak_force_n: float | None = None
     peak_power_w: float | None = None
+    stroke_m: float | None = None
+    fitted_stroke: bool = False
+    k_usable: float | None = None
 
 
 @dataclass(frozen=True)
@@ -372,7 +375,8 @@ class WorkspaceTuningSummary(Record):
 class CodesignResult(Record):
     """Stage ``codesign``: Fig. 1's loop (:meth:`models.codesign.codesign.CoDesign.to_dict`) and the
     final washout set; ``ended`` says what ended it (:data:`models.codesign.codesign.ENDINGS`),
-    ``first_pass_reused`` whether its first pass was the trade-off's."""
+    ``first_pass_reused`` whether its first pass was the trade-off's; ``layout_stroke_m`` the
+    stroke its washout was tuned on (``stroke_m`` is shorter when the stroke was fitted)."""
 
     iterations: tuple[CodesignIteration, ...]
     converged: bool
@@ -385,6 +389,8 @@ class CodesignResult(Record):
     ended: str = ""
     k_slack: float = 0.15
     first_pass_reused: bool = False
+    layout_stroke_m: float | None = None
+    k_usable: float | None = None
 
 
 @dataclass(frozen=True)
@@ -552,7 +558,9 @@ class BaseDynamicsFigures(Record):
 class HexapodResult(Record):
     """Stage ``hexapod``: k of the baseline and of the co-designed base on the final
     envelope (Fig. 13), the paper's, and with ``hexapod.stroke_auto`` the smallest stroke
-    that holds the envelope; ``simulator`` names the design's simulator class."""
+    that holds the envelope; ``simulator`` names the design's simulator class;
+    ``usable_objective`` k of the final envelope in the co-designed base's usable
+    workspace (:func:`models.trajectory_feasibility.usable_objective`)."""
 
     baseline_objective: float
     optimised_objective: float
@@ -570,6 +578,7 @@ class HexapodResult(Record):
     binding: str | None = None
     constraint_margins: dict[str, float] = field(default_factory=dict)
     min_natural_frequency_hz: float | None = None
+    usable_objective: float | None = None
 
 
 # --------------------------------------------------------------------------------------

@@ -44,8 +44,10 @@ The checks, each with its value and limit, are read from the typed results
     the optimised base holds the whole motion envelope: k ≥ 1 (paper Fig. 13;
     k < 1 means the envelope is scaled by k to fit).
 ``hexapod.fills``
-    the envelope fills the base: k ≤ 1 + ``codesign.k_slack`` (a base much larger than
-    the envelope is oversized for the cues it gives).
+    the envelope fills the base: k in the base's usable workspace (its stroke less the
+    reserve the trajectories keep at each end,
+    :func:`models.trajectory_feasibility.usable_objective`) ≤ 1 + ``codesign.k_slack``
+    (a base much larger than the envelope is oversized for the cues it gives).
 ``hexapod.natural_frequency``
     the final base's lowest natural frequency over the envelope is at least
     ``hexapod.min_natural_frequency_hz`` (:mod:`models.base_dynamics`).
@@ -145,8 +147,9 @@ def _hexapod_checks(results: DesignResults) -> list[Check]:
     checks = [Check("hexapod.objective", "hexapod", k, "≥", 1.0, "1", k is not None and k >= 1.0)]
     if results.codesign is not None and results.codesign.ended:
         top = 1.0 + results.codesign.k_slack
-        checks.append(Check("hexapod.fills", "hexapod", k, "≤", top, "1",
-                            k is not None and k <= top))
+        usable = _number(hexapod.usable_objective)
+        checks.append(Check("hexapod.fills", "hexapod", usable, "≤", top, "1",
+                            usable is not None and usable <= top))
     optimised = hexapod.dynamics.get("optimised")
     if optimised is not None and hexapod.min_natural_frequency_hz is not None:
         lowest = _number(optimised.lowest_over_envelope_hz)

@@ -26,7 +26,12 @@ The loop (:func:`co_design`) repeats passes, each from the previous pass's washo
 its optimised base, and ends only when the final envelope fills the base:
 
 * **filled**: 1 ≤ k ≤ 1 + ``k_slack`` (:data:`DEFAULT_K_SLACK`, 0.15): the base holds
-  the washout's envelope and is not much larger than it;
+  the washout's envelope and is not much larger than it. This band is on k in the base's
+  *usable* workspace (:func:`models.trajectory_feasibility.usable_objective`: the stroke
+  less the reserve its trajectories keep at each end, 10 %), the room the washout may
+  use; the geometry step maximises the paper's k on the whole stroke, which is reported
+  too (with a 10 % reserve, a base whose trajectories use all of their room has a
+  paper's k of about 1.25–1.3);
 * while k > 1 + slack, the base has room the washout does not use: the washout is
   re-tuned with the room it has (the optimised base). If that re-tune lowers the cost
   by less than ``tolerance`` (1 %), more room does not buy better cues: the loop ends
@@ -37,6 +42,12 @@ its optimised base, and ends only when the final envelope fills the base:
   :func:`room_margin`), so that its envelope shrinks towards what the base holds;
 * after ``max_iterations`` passes without either, it ends on the last pass
   (**iterations**), whose k is reported as it is (the design's verdict checks it).
+
+Whatever ended it, a final base still larger than its envelope (k > 1 + slack) gets the
+**fitted stroke** (:func:`fit_stroke`): the same joints on shorter actuators, the stroke
+solved for k in the band, if that base passes every constraint the passes' bases pass.
+More stroke than the washout uses is a base that costs more, moves more mass and
+shifts the bench's limits away from the cues it gives.
 
 The room of a pass is the share of the base's usable stroke its tune may use
 (:func:`next_room`): 1 at first, then min(1, room·k) after each pass whose k is outside
@@ -59,14 +70,15 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from cuebench.models.base_dynamics import REQUIRED_CORRELATION, EnvelopeDynamics, envelope_dynamics
 from cuebench.models.cue_prediction import CuePredictor
-from cuebench.models.geometry import HexapodGeometry
+from cuebench.models.geometry import GeometryError, HexapodGeometry
 from cuebench.models.optimisation import (
     DynamicConstraints,
     SearchBox,
+    assess_geometry,
     optimise_geometry,
     scaled_stroke,
     search_box_around,
@@ -77,6 +89,7 @@ from cuebench.models.trajectory_feasibility import (
     CueFidelity,
     actuator_peaks,
     feasibility_margin,
+    usable_objective,
 )
 from cuebench.models.workspace import workspace_objective
 from cuebench.pilot.flight_file import FlightRecord
@@ -92,18 +105,20 @@ from cuebench.washout.workspace_tuning import (
     flight_perception,
     tune_workspace_washout,
 )
+from scipy.optimize import brentq
 
 __all__ = ["CODESIGN_TOLERANCE", "DEFAULT_K_SLACK", "ENDINGS", "GEOMETRY_CANDIDATES",
            "CoDesign", "CoDesignIteration", "PassSettings", "co_design", "codesign_ending",
-           "codesign_pass", "next_room", "room_margin"]
+           "codesign_pass", "fit_stroke", "next_room", "room_margin"]
 
 #: Relative cost change below which more room has not improved the washout.
 CODESIGN_TOLERANCE = 0.01
 #: How much larger than the envelope a base may be when the loop ends: k ≤ 1 + slack.
 DEFAULT_K_SLACK = 0.15
 #: Why the loop ended (:attr:`CoDesign.ended`), module docstring; ``"no gain"``: more
-#: room did not lower the cost and the trade-off has no smaller stroke to end on.
-ENDINGS = ("filled", "smaller stroke", "no gain", "iterations")
+#: room did not lower the cost and the trade-off has no smaller stroke to end on;
+#: ``"fitted stroke"``: after any other ending, the stroke was fitted (:func:`fit_stroke`).
+ENDINGS = ("filled", "fitted stroke", "smaller stroke", "no gain", "iterations")
 #: Distinct optimised bases the geometry step considers, best k first.
 GEOMETRY_CANDIDATES = 3
 
@@ -145,6 +160,10 @@ class PassSettings:
     box : SearchBox, optional
         The geometry search's box (:mod:`models.search_box`), around the loop's start
         layout; by default around the loop's start base.
+    min_reserve_m : float
+        The least stroke reserve at each end [m] whatever the stroke (inside a design,
+        the safety system's length margin plus its tracking threshold: a healthy base's
+        run nearer the end trips it); bounds the fitted stroke (:func:`fit_stroke`).
     """
 
     budget: str = "full"
@@ -155,6 +174,7 @@ class PassSettings:
     stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION
     constraints: DynamicConstraints = field(default_factory=DynamicConstraints)
     box: SearchBox | None = None
+    min_reserve_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -190,6 +210,13 @@ class CoDesignIteration:
     rejected_geometries : int
         Optimised bases the search's prediction admitted but the injected
         ``cue_fidelity`` (the bench's measurement) then refused.
+    fitted_stroke : bool
+        Not a pass but :func:`fit_stroke`: the previous pass's washout and envelope on
+        its base with a shorter stroke.
+    k_usable : float
+        k of the envelope in the optimised base's usable workspace, its stroke less the
+        reserve at each end (:func:`models.trajectory_feasibility.usable_objective`): the
+        loop's band is on it.
     """
 
     tuning: WorkspaceTuning
@@ -207,6 +234,8 @@ class CoDesignIteration:
     peaks: ActuatorPeaks
     cpu_s: float
     rejected_geometries: int = 0
+    fitted_stroke: bool = False
+    k_usable: float = math.nan
 
     def to_dict(self) -> dict[str, object]:
         """Cost, J̄, perception error, k, feasibility margins, dynamics (JSON-ready)."""
@@ -221,15 +250,17 @@ class CoDesignIteration:
                 "max_condition": self.dynamics.max_condition,
                 "constraint_margins": self.margins, "binding": self.binding,
                 "peak_force_n": self.peaks.force_n, "peak_power_w": self.peaks.power_w,
-                "cpu_s": self.cpu_s}
+                "cpu_s": self.cpu_s, "stroke_m": self.geometry.stroke_m,
+                "fitted_stroke": self.fitted_stroke, "k_usable": self.k_usable}
 
 
 @dataclass(frozen=True)
 class CoDesign:
     """Result of :func:`co_design`: the final washout and base, and every pass.
 
-    ``ended`` is one of :data:`ENDINGS`; ``stroke_m`` the final base's stroke (the
-    trade-off's smaller one when the loop ended there).
+    ``ended`` is one of :data:`ENDINGS`; ``layout_stroke_m`` the stroke of the base the
+    final washout was tuned on (the trade-off's smaller one when the loop ended there);
+    the final base's own stroke is shorter when it was fitted (:func:`fit_stroke`).
     """
 
     params: WashoutParameters
@@ -241,18 +272,23 @@ class CoDesign:
     k: float
     k_slack: float
     final_margin: float
+    layout_stroke_m: float
+    k_usable: float
 
     @property
     def converged(self) -> bool:
-        """Whether the envelope fills the final base (``ended == "filled"``)."""
-        return self.ended == "filled"
+        """Whether the envelope fills the final base (ended ``filled`` or ``fitted stroke``)."""
+        return self.ended in ("filled", "fitted stroke")
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready summary (``iterations``, ``ended``, ``k``, ``final_margin``, …)."""
         return {"iterations": [i.to_dict() for i in self.iterations],
                 "converged": self.converged, "ended": self.ended, "k": self.k,
+                "k_usable": self.k_usable,
                 "k_slack": self.k_slack, "final_margin": self.final_margin,
-                "stroke_m": self.geometry.stroke_m, "washout": self.params.name,
+                "stroke_m": self.geometry.stroke_m,
+                "layout_stroke_m": self.layout_stroke_m,
+                "washout": self.params.name,
                 "final_tuning": self.iterations[-1].tuning.to_dict()}
 
 
@@ -325,7 +361,80 @@ def codesign_pass(aircraft, params: WashoutParameters, flights: Sequence[FlightR
         tuning, base, envelope, trajectories, geometry, k_before, k, margin_after, room,
         dynamics, {} if chosen is None else dict(chosen.margins),
         None if chosen is None else chosen.binding, actuator_peaks(geometry, trajectories),
-        time.process_time() - cpu, rejected)
+        time.process_time() - cpu, rejected,
+        k_usable=usable_objective(geometry, envelope, settings.stroke_margin_fraction))
+
+
+def fit_stroke(last: CoDesignIteration, settings: PassSettings, *,
+               k_slack: float = DEFAULT_K_SLACK, cue_fidelity: CueFidelity | None = None,
+               fidelity_of=None) -> CoDesignIteration | None:
+    """The last pass's base on the shortest actuators whose stroke its envelope fills.
+
+    When more room no longer buys better cues and the usable k (the envelope in the
+    stroke less its reserve, :func:`models.trajectory_feasibility.usable_objective`) is
+    above 1 + ``k_slack``, the base is oversized for its washout. Its joints and neutral
+    pose are kept (:meth:`HexapodGeometry.with_stroke`) and the stroke is solved for a
+    usable k = 1 + ``k_slack``/2, the middle of the band (Brent's method,
+    :func:`scipy.optimize.brentq`, on k of the stroke at full resolution); failing a
+    check there, at the band's top.
+    The fitted base must pass what the pass's bases pass: every constraint of the
+    geometry search (:func:`models.optimisation.assess_geometry`, with the predicted cue
+    correlation), the bench's cue fidelity, and the trajectories' feasibility with the
+    stroke margin. The washout is the pass's own: on a smaller stroke it still runs
+    each flight at scale 1.0.
+
+    The reserve at each end is a share of the stroke (``settings.stroke_margin_fraction``)
+    and must be at least ``settings.min_reserve_m`` (the safety system's own margins), so
+    the stroke is at least their ratio.
+
+    Returns None (the pass stands, and its k is reported as it is) when k is not above
+    the band, the shortest stroke with that reserve still leaves k above it, or no fitted
+    stroke passes.
+    """
+    if not last.k_usable > 1.0 + k_slack:
+        return None
+    cpu = time.process_time()
+    base, envelope = last.geometry, last.envelope
+    fidelity_of = fidelity_of or _bench_fidelities(cue_fidelity)
+
+    def k_of(stroke_m: float) -> float:
+        try:
+            return usable_objective(base.with_stroke(stroke_m), envelope,
+                                    settings.stroke_margin_fraction)
+        except GeometryError:  # the neutral pose is out of reach
+            return 0.0
+
+    shortest = settings.min_reserve_m / settings.stroke_margin_fraction \
+        if settings.stroke_margin_fraction > 0.0 else 0.0
+    if not shortest < base.stroke_m or k_of(shortest) > 1.0 + k_slack:
+        return None  # the safety system's reserve needs more stroke than the band allows
+    low = base.stroke_m
+    while k_of(low) >= 1.0 and low > max(shortest, 1e-3):
+        low *= 0.5
+    low = max(low, shortest)
+    predictor = None if cue_fidelity is None else CuePredictor(
+        last.trajectories, base.pilot_head_m, REQUIRED_CORRELATION)
+    for target in (1.0 + 0.5 * k_slack, 1.0 + 0.99 * k_slack):
+        stroke = low if k_of(low) >= target else brentq(
+            lambda s, k=target: k_of(s) - k, low, base.stroke_m, xtol=1e-5)
+        fitted = base.with_stroke(stroke)
+        k_usable = k_of(stroke)
+        design = assess_geometry(fitted, envelope, settings.constraints, predictor)
+        if not 1.0 <= k_usable <= 1.0 + k_slack or min(design.margins.values()) < 0.0:
+            continue
+        margin = feasibility_margin(fitted, settings.stroke_margin_fraction)(last.trajectories)
+        fidelity = fidelity_of(fitted)
+        if fidelity is not None:
+            margin = min(margin, fidelity(last.trajectories))
+        if margin >= 0.0:
+            return replace(
+                last, geometry=fitted, k_before=last.k,
+                k=design.objective.objective, margin_after=margin, dynamics=design.dynamics,
+                margins=dict(design.margins), binding=design.binding,
+                peaks=actuator_peaks(fitted, last.trajectories),
+                cpu_s=time.process_time() - cpu, rejected_geometries=0, fitted_stroke=True,
+                k_usable=k_usable)
+    return None
 
 
 def next_room(iterations: Sequence[CoDesignIteration], k_slack: float = DEFAULT_K_SLACK
@@ -335,21 +444,22 @@ def next_room(iterations: Sequence[CoDesignIteration], k_slack: float = DEFAULT_
     Examples
     --------
     >>> from types import SimpleNamespace as Pass
-    >>> next_room([Pass(room=1.0, k=0.8)])
+    >>> next_room([Pass(room=1.0, k_usable=0.8)])
     0.8
-    >>> round(next_room([Pass(room=1.0, k=0.8), Pass(room=0.8, k=3.2)]), 6)  # bisect 0.8 … 1
+    >>> passes = [Pass(room=1.0, k_usable=0.8), Pass(room=0.8, k_usable=3.2)]
+    >>> round(next_room(passes), 6)  # bisect 0.8 … 1
     0.894427
-    >>> next_room([Pass(room=1.0, k=2.0)])  # the whole base already
+    >>> next_room([Pass(room=1.0, k_usable=2.0)])  # the whole base already
     1.0
     """
     last = iterations[-1]
-    too_much = [p.room for p in iterations if p.k < 1.0]  # NaN: neither
-    too_little = [p.room for p in iterations if p.k > 1.0 + k_slack]
+    too_much = [p.room for p in iterations if p.k_usable < 1.0]  # NaN: neither
+    too_little = [p.room for p in iterations if p.k_usable > 1.0 + k_slack]
     if too_much and too_little and min(too_much) > max(too_little):
         return math.sqrt(min(too_much) * max(too_little))
-    if not last.k > 0.0 or not math.isfinite(last.k):
+    if not last.k_usable > 0.0 or not math.isfinite(last.k_usable):
         return last.room
-    return min(1.0, last.room * last.k)
+    return min(1.0, last.room * last.k_usable)
 
 
 def codesign_ending(iterations: Sequence[CoDesignIteration], k_slack: float = DEFAULT_K_SLACK,
@@ -364,7 +474,7 @@ def codesign_ending(iterations: Sequence[CoDesignIteration], k_slack: float = DE
     Examples
     --------
     >>> from types import SimpleNamespace as Pass
-    >>> done = lambda k, cost: Pass(k=k, tuning=Pass(cost=cost))
+    >>> done = lambda k, cost: Pass(k_usable=k, tuning=Pass(cost=cost))
     >>> codesign_ending([done(1.1, 2.0)])
     'filled'
     >>> codesign_ending([done(2.3, 2.0), done(2.2, 1.995)])
@@ -373,10 +483,10 @@ def codesign_ending(iterations: Sequence[CoDesignIteration], k_slack: float = DE
     True
     """
     last = iterations[-1]
-    if 1.0 <= last.k <= 1.0 + k_slack:
+    if 1.0 <= last.k_usable <= 1.0 + k_slack:
         return "filled"
-    if len(iterations) >= 2 and last.k > 1.0 + k_slack \
-            and iterations[-2].k > 1.0 + k_slack:
+    if len(iterations) >= 2 and last.k_usable > 1.0 + k_slack \
+            and iterations[-2].k_usable > 1.0 + k_slack:
         previous, current = iterations[-2].tuning.cost, last.tuning.cost
         if not current < previous * (1.0 - tolerance):  # NaN: no gain either
             return "smaller stroke"
@@ -469,7 +579,13 @@ def co_design(
             ended = "no gain"
         else:
             final = smaller
+    fitted = fit_stroke(final, settings, k_slack=k_slack, cue_fidelity=cue_fidelity,
+                        fidelity_of=fidelity_of)
+    if fitted is not None:
+        iterations.append(fitted)
+        final, ended = fitted, "fitted stroke"
     return CoDesign(params=final.tuning.params, geometry=final.geometry,
                     envelope=final.envelope, trajectories=final.trajectories,
                     iterations=iterations, ended=ended, k=final.k, k_slack=k_slack,
-                    final_margin=final.margin_after)
+                    final_margin=final.margin_after, layout_stroke_m=final.tuned_on.stroke_m,
+                    k_usable=final.k_usable)
