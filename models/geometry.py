@@ -141,6 +141,10 @@ class HexapodGeometry:
         Require the layout to be symmetric about the X–Z plane.
     description : str
         Free text: where the numbers come from.
+    min_stroke_reserve_m : float
+        The least room kept free at each end of the stroke [m] whatever its share of
+        the stroke (:meth:`stroke_reserve_m`): inside a design, what the safety system
+        needs to follow a healthy run (its length margin and tracking threshold).
     """
 
     base_joints_m: Joints
@@ -163,6 +167,7 @@ class HexapodGeometry:
     max_jacobian_condition: float = 40.0
     symmetric_xz: bool = True
     description: str = ""
+    min_stroke_reserve_m: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("base_joints_m", "platform_joints_m"):
@@ -209,6 +214,8 @@ class HexapodGeometry:
                 f"leg_min_length_m ({self.leg_min_length_m:g} m) must be < "
                 f"leg_max_length_m ({self.leg_max_length_m:g} m)"
             )
+        require_range("min_stroke_reserve_m", self.min_stroke_reserve_m, 0.0,
+                      0.5 * self.stroke_m, open_high=True, error=GeometryError)
         lengths = self.neutral_leg_lengths_m
         for i, length in enumerate(lengths):
             if not self.leg_min_length_m <= length <= self.leg_max_length_m:
@@ -276,6 +283,11 @@ class HexapodGeometry:
     def replace(self, **changes: object) -> HexapodGeometry:
         """Return a copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
+
+    def stroke_reserve_m(self, stroke_margin_fraction: float) -> float:
+        """Room kept free at each end of the stroke [m]: ``stroke_margin_fraction`` of it,
+        or :attr:`min_stroke_reserve_m` where that is more."""
+        return max(stroke_margin_fraction * self.stroke_m, self.min_stroke_reserve_m)
 
     def with_stroke(self, stroke_m: float) -> HexapodGeometry:
         """The same joints and neutral pose on actuators of another stroke [m].

@@ -8,11 +8,13 @@ commands it) against the base:
 
 * **Stroke**, with a margin at each end: the leg length L
   (:func:`models.kinematics.inverse_kinematics`) must stay in
-  [L_min + m·s, L_max − m·s], s = stroke, m = ``stroke_margin_fraction``
+  [L_min + r, L_max − r], r = m·s, s = stroke, m = ``stroke_margin_fraction``
   (default 0.1: 10 % of the stroke is kept free at *each* end, so 80 % of the
   stroke is usable; the reserve is for the servo's tracking error and the
-  end-stop cushions). Normalised by the usable half stroke h = (1 − 2m)·s/2:
-  ``(L − L_min − m·s) / h`` and ``(L_max − m·s − L) / h`` (1 at the middle).
+  end-stop cushions), or the geometry's ``min_stroke_reserve_m`` where that is
+  more (a short stroke: the safety system's own margins). Normalised by the
+  usable half stroke h = (s − 2r)/2: ``(L − L_min − r) / h`` and
+  ``(L_max − r − L) / h`` (1 at the middle).
 * **Leg velocity**: |L̇| (:func:`models.kinematics.leg_velocities` from the
   pose and its Euler-angle rates) within ``actuator_velocity_rating_m_s``,
   normalised ``(v_rated − |L̇|) / v_rated``.
@@ -127,7 +129,7 @@ def _normalised_margins(geometry: HexapodGeometry, poses: np.ndarray, rates: np.
     """(N, 45) or (N, 44) normalised margins, columns named by :func:`_column_names`."""
     stroke = geometry.stroke_m
     columns = _WORKSPACE_COLUMNS if conditioning else _WORKSPACE_COLUMNS[:-1]
-    reserve = fraction * stroke
+    reserve = geometry.stroke_reserve_m(fraction)
     half = 0.5 * (stroke - 2.0 * reserve)
     lengths = inverse_kinematics(geometry, poses)
     speed = np.abs(leg_velocities(geometry, poses, rates))
@@ -297,14 +299,19 @@ def actuator_peaks(geometry: HexapodGeometry,
 def usable_base(geometry: HexapodGeometry,
                 stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION) -> HexapodGeometry:
     """``geometry`` with the reserve taken off each end of its stroke: legs in
-    [L_min + m·s, L_max − m·s], the range that trajectories may use (module docstring).
+    [L_min + r, L_max − r], r = max(m·s, ``min_stroke_reserve_m``), the range that
+    trajectories may use (module docstring).
 
     Raises :class:`models.geometry.GeometryError` when the neutral pose leaves that range.
     """
     require_range("stroke_margin_fraction", stroke_margin_fraction, 0.0, 0.5, open_high=True)
-    reserve = stroke_margin_fraction * geometry.stroke_m
+    reserve = geometry.stroke_reserve_m(stroke_margin_fraction)
+    if not reserve < 0.5 * geometry.stroke_m:
+        raise GeometryError(f"a reserve of {reserve:g} m at each end leaves nothing of "
+                            f"the {geometry.stroke_m:g} m stroke")
     return geometry.replace(leg_min_length_m=geometry.leg_min_length_m + reserve,
-                            leg_max_length_m=geometry.leg_max_length_m - reserve)
+                            leg_max_length_m=geometry.leg_max_length_m - reserve,
+                            min_stroke_reserve_m=0.0)
 
 
 def usable_objective(geometry: HexapodGeometry, envelope: MotionEnvelope,

@@ -58,13 +58,18 @@ def test_every_stage_runs_and_results_hold_every_number(quick_design):
     hexapod = results.hexapod
     assert hexapod.optimised_objective >= hexapod.baseline_objective > 0
     # The verdict's hexapod.fills is the final base's usable k (its stroke less 10 % at
-    # each end), by hand here; a fitted stroke would be shorter than the layout's 0.2 m.
+    # each end, or the safety system's 12 mm where that is more), by hand here; a fitted
+    # stroke is shorter than the layout's 0.2 m.
     assert results.codesign.layout_stroke_m == pytest.approx(0.2)
     assert hexapod.stroke_m == pytest.approx(results.codesign.stroke_m)
     assert (hexapod.stroke_m < 0.2) == (results.codesign.ended == "fitted stroke")
     final = load_geometry(out / "geometry.json")
-    reserve = DEFAULT_STROKE_MARGIN_FRACTION * final.stroke_m
-    usable = final.replace(leg_min_length_m=final.leg_min_length_m + reserve,
+    safety = load_design_config().faults.safety
+    assert final.min_stroke_reserve_m == safety.leg_length_margin_m \
+        + safety.tracking_error_limit_m == pytest.approx(0.012)
+    reserve = max(DEFAULT_STROKE_MARGIN_FRACTION * final.stroke_m, 0.012)
+    usable = final.replace(min_stroke_reserve_m=0.0,
+                           leg_min_length_m=final.leg_min_length_m + reserve,
                            leg_max_length_m=final.leg_max_length_m - reserve)
     envelope = load_envelope(next((out / ".cache").glob("envelope-*/envelope.json")))
     fills = next(c for c in verdict.checks if c.name == "hexapod.fills")
@@ -80,7 +85,8 @@ def test_every_stage_runs_and_results_hold_every_number(quick_design):
     # Fig. 1's loop: at most the configured passes, each recorded; the final pair's k is the
     # hexapod stage's k on the final envelope; the bench runs the washout's own command.
     codesign = results.codesign
-    assert 1 <= len(codesign.iterations) <= 2
+    passes = [it for it in codesign.iterations if not it.fitted_stroke]
+    assert 1 <= len(passes) <= 2 and len(codesign.iterations) - len(passes) <= 1
     assert codesign.k == pytest.approx(hexapod.optimised_objective, rel=1e-3)
     assert {row.trajectory_scale for row in (*runs, *scenarios)} == {1.0}
     assert [row.stroke_m for row in results.tradeoff.rows] == [0.2, 0.3]

@@ -11,6 +11,7 @@ from cuebench.models.geometry import (
     load_geometry,
     save_geometry,
 )
+from cuebench.models.trajectory_feasibility import usable_base
 from cuebench.pilot.parameter_files import ParameterFileError
 from hypothesis import given
 from hypothesis import strategies as st
@@ -125,3 +126,19 @@ def test_a_stroke_too_short_for_the_neutral_pose_is_refused(baseline):
         baseline.with_stroke(1e-8)
     with pytest.raises(GeometryError, match="stroke_m"):
         baseline.with_stroke(0.0)
+
+
+def test_the_reserve_is_its_share_of_the_stroke_or_the_least_room_whichever_is_more(baseline):
+    """10 % of 0.2 m is 20 mm, more than a 12 mm least reserve; of 0.1 m, 10 mm is less, so
+    12 mm it is, and the usable legs lose 12 mm at each end (1e-12 m). A stroke that the
+    least reserve would use up at both ends is refused, naming the field."""
+    geometry = baseline.replace(min_stroke_reserve_m=0.012)
+    assert geometry.stroke_reserve_m(0.1) == pytest.approx(0.02, abs=1e-12)
+    short = geometry.with_stroke(0.1)
+    assert short.stroke_reserve_m(0.1) == 0.012
+    usable = usable_base(short, 0.1)
+    assert usable.leg_min_length_m == pytest.approx(short.leg_min_length_m + 0.012, abs=1e-12)
+    assert usable.leg_max_length_m == pytest.approx(short.leg_max_length_m - 0.012, abs=1e-12)
+    assert usable.min_stroke_reserve_m == 0.0
+    with pytest.raises(GeometryError, match=r"min_stroke_reserve_m .*0\.012"):
+        geometry.with_stroke(0.02)

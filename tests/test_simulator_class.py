@@ -93,7 +93,8 @@ def test_a_design_that_names_a_class_runs_on_its_start_base(tmp_path):
     assert config.hexapod.baseline == "simulator"
     assert config.hexapod.stroke_m == transport.actuator.stroke_m
     assert config.codesign.strokes_m == transport.tradeoff_strokes_m
-    assert baseline_geometry(config) == transport.start_geometry()
+    assert baseline_geometry(config) == transport.start_geometry().replace(
+        min_stroke_reserve_m=config.faults.safety.stroke_reserve_m)
     # The file's own keys win over the class's.
     design.write_text('base = "wright_flyer"\nsimulator = "transport"\n[hexapod]\nstroke_m = 1.2\n')
     assert load_design_config(design).hexapod.stroke_m == 1.2
@@ -107,7 +108,8 @@ def test_the_shipped_designs_name_the_wright_flyer_class_and_keep_its_baseline()
         config = load_design_config(f"bench/data/{name}")
         assert config.simulator.name == "wright_flyer"
         assert config.hexapod.baseline == "baseline" and config.hexapod.stroke_m == 0.2
-        assert baseline_geometry(config) == load_geometry("baseline")
+        assert baseline_geometry(config) == load_geometry("baseline").replace(
+            min_stroke_reserve_m=config.faults.safety.stroke_reserve_m)
     assert dataclasses.replace(load_design_config()).codesign.strokes_m == (0.2, 0.3, 0.45, 0.6)
 
 

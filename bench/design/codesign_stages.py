@@ -102,8 +102,7 @@ def pass_settings(config, budget: str) -> PassSettings:
     codesign = config.codesign
     return PassSettings(budget=budget, optimiser_iterations=codesign.optimiser_iterations,
                         population=codesign.population, seed=config.hexapod.seed,
-                        constraints=config.hexapod.constraints, box=search_box(config),
-                        min_reserve_m=config.faults.safety.stroke_reserve_m)
+                        constraints=config.hexapod.constraints, box=search_box(config))
 
 
 #: The trade-off's passes, by stroke, for the co-design (a pickle in the stage's folder).

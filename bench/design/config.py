@@ -143,11 +143,15 @@ def _simulator_layer(data: Mapping[str, Any], source: str, base_dir: Path) -> di
 
 
 def baseline_geometry(config: DesignConfig) -> HexapodGeometry:
-    """The design's baseline geometry (``hexapod.baseline``), the co-design's start."""
+    """The design's baseline geometry (``hexapod.baseline``), the co-design's start, with
+    the room its safety system needs at each end of the stroke
+    (:attr:`bench.safety.SafetyParameters.stroke_reserve_m`) as its least reserve."""
     setting = config.hexapod.baseline
     if setting == "simulator":
-        return config.simulator.start_geometry()
-    return load_geometry(BASELINE_PATH if setting == "baseline" else setting)
+        geometry = config.simulator.start_geometry()
+    else:
+        geometry = load_geometry(BASELINE_PATH if setting == "baseline" else setting)
+    return geometry.replace(min_stroke_reserve_m=config.faults.safety.stroke_reserve_m)
 
 
 def search_box(config: DesignConfig) -> SearchBox:

@@ -160,10 +160,6 @@ class PassSettings:
     box : SearchBox, optional
         The geometry search's box (:mod:`models.search_box`), around the loop's start
         layout; by default around the loop's start base.
-    min_reserve_m : float
-        The least stroke reserve at each end [m] whatever the stroke (inside a design,
-        the safety system's length margin plus its tracking threshold: a healthy base's
-        run nearer the end trips it); bounds the fitted stroke (:func:`fit_stroke`).
     """
 
     budget: str = "full"
@@ -174,7 +170,6 @@ class PassSettings:
     stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION
     constraints: DynamicConstraints = field(default_factory=DynamicConstraints)
     box: SearchBox | None = None
-    min_reserve_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -384,12 +379,11 @@ def fit_stroke(last: CoDesignIteration, settings: PassSettings, *,
     each flight at scale 1.0.
 
     The reserve at each end is a share of the stroke (``settings.stroke_margin_fraction``)
-    and must be at least ``settings.min_reserve_m`` (the safety system's own margins), so
-    the stroke is at least their ratio.
+    or the base's ``min_stroke_reserve_m`` (inside a design, the safety system's own
+    margins) where that is more: on a short stroke the absolute reserve binds.
 
     Returns None (the pass stands, and its k is reported as it is) when k is not above
-    the band, the shortest stroke with that reserve still leaves k above it, or no fitted
-    stroke passes.
+    the band or no fitted stroke passes.
     """
     if not last.k_usable > 1.0 + k_slack:
         return None
@@ -404,14 +398,9 @@ def fit_stroke(last: CoDesignIteration, settings: PassSettings, *,
         except GeometryError:  # the neutral pose is out of reach
             return 0.0
 
-    shortest = settings.min_reserve_m / settings.stroke_margin_fraction \
-        if settings.stroke_margin_fraction > 0.0 else 0.0
-    if not shortest < base.stroke_m or k_of(shortest) > 1.0 + k_slack:
-        return None  # the safety system's reserve needs more stroke than the band allows
     low = base.stroke_m
-    while k_of(low) >= 1.0 and low > max(shortest, 1e-3):
+    while k_of(low) >= 1.0 and low > 1e-3:
         low *= 0.5
-    low = max(low, shortest)
     predictor = None if cue_fidelity is None else CuePredictor(
         last.trajectories, base.pilot_head_m, REQUIRED_CORRELATION)
     for target in (1.0 + 0.5 * k_slack, 1.0 + 0.99 * k_slack):

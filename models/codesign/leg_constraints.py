@@ -46,10 +46,12 @@ class HexapodLegs:
 
 def leg_limits(geometry: HexapodGeometry,
                stroke_margin_fraction: float = DEFAULT_STROKE_MARGIN_FRACTION) -> LegLimits:
-    """Usable leg range [L_min + m·s, L_max − m·s] and the rated leg speed of ``geometry``."""
+    """Usable leg range [L_min + r, L_max − r], r = max(m·s, ``min_stroke_reserve_m``)
+    (:meth:`models.geometry.HexapodGeometry.stroke_reserve_m`), and the rated leg speed of
+    ``geometry``."""
     m = require_range("stroke_margin_fraction", stroke_margin_fraction, 0.0, 0.5,
                       open_high=True)
-    reserve = m * geometry.stroke_m
+    reserve = geometry.stroke_reserve_m(m)
     return LegLimits(geometry.leg_min_length_m + reserve, geometry.leg_max_length_m - reserve,
                      geometry.actuator_velocity_rating_m_s)
 
