@@ -66,18 +66,22 @@ _ENDINGS = {
 
 
 def codesign_table(codesign: CodesignResult) -> str:
-    """One row per pass: cost, J̄, perception error, room, k, the base's lowest natural
+    """One row per pass (and the stroke fit): cost, J̄, perception error, room, k on the
+    whole stroke and in the usable workspace, the stroke, the base's lowest natural
     frequency and the binding constraint; what ended the loop."""
-    rows = [[i, it.cost, it.cost_j, it.perception_error, it.room, it.margin_tuned_base,
-             it.k_before, it.k, it.natural_frequency_hz, it.binding or "workspace",
+    rows = [["stroke fit" if it.fitted_stroke else i, it.cost, it.cost_j, it.perception_error,
+             it.room, it.margin_tuned_base, it.k_before, it.k, it.k_usable, it.stroke_m,
+             it.natural_frequency_hz, it.binding or "workspace",
              it.margin_optimised_base, it.peak_force_n, it.rejected_geometries, it.cpu_s]
             for i, it in enumerate(codesign.iterations)]
     table = _table(["pass", "cost", "J̄", "perception error", "room", "margin (tuned base)",
-                    "k before", "k (optimised base)", "lowest natural frequency [Hz]",
+                    "k before", "k (optimised base)", "usable k", "stroke [m]",
+                    "lowest natural frequency [Hz]",
                     "binding", "margin (optimised base)", "peak force [N]",
                     "bases the bench refused", "CPU [s]"], rows)
     ended = _ENDINGS.get(codesign.ended, codesign.ended)
-    note = (f"<p>Ended: {html.escape(ended)}; final k = {_num(codesign.k)} (band 1 … "
+    note = (f"<p>Ended: {html.escape(ended)}; final k = {_num(codesign.k)} on the whole "
+            f"stroke, {_num(codesign.k_usable)} in the usable workspace (band 1 … "
             f"{_num(1.0 + codesign.k_slack)}), final washout's feasibility margin on the "
             f"final base = {_num(codesign.final_margin)}, stroke "
             f"{_num(codesign.stroke_m)} m; first pass: "
