@@ -169,8 +169,9 @@ def test_geometry_step_keeps_the_base_when_no_optimised_base_can_give_the_cues(
     """A cue fidelity that fails on every base but the start one: the loop stays on the
     start base and counts every candidate it passed over; one that holds everywhere: the
     loop takes the optimised base whenever it holds more of the envelope. Either way the
-    pass's base holds its envelope ~2× over: the same joints get the shortest stroke that
-    the envelope fills, a usable k of 1.075 (the band's middle) by an independent evaluation."""
+    pass's base holds its envelope ~2× over: its joints or the start base's, whichever
+    need less, get the shortest stroke that the envelope fills, a usable k of 1.075 (the
+    band's middle) by an independent evaluation."""
     flight_subset(wright_flyer_flight_dir, ["bank_and_turn"], tmp_path)
     flights = [read_flight_file(p) for p in sorted(tmp_path.glob("*.csv"))]
     start = load_geometry(BASELINE_PATH)
@@ -205,10 +206,15 @@ def test_geometry_step_keeps_the_base_when_no_optimised_base_can_give_the_cues(
     assert result.ended == "fitted stroke" and result.converged
     fitted = result.iterations[-1]
     assert fitted.fitted_stroke and fitted.tuning is iteration.tuning
-    np.testing.assert_array_equal(result.geometry.base_joints_m, iteration.geometry.base_joints_m)
-    np.testing.assert_array_equal(result.geometry.platform_joints_m,
-                                  iteration.geometry.platform_joints_m)
+    # The joints of the pass's base or of the start base, whichever fill a shorter stroke.
+    joints = [g for g in (iteration.geometry, start)
+              if np.array_equal(g.base_joints_m, result.geometry.base_joints_m)
+              and np.array_equal(g.platform_joints_m, result.geometry.platform_joints_m)]
+    assert len(joints) == 1
     assert result.geometry.stroke_m < iteration.geometry.stroke_m
+    for other in (iteration.geometry, start):
+        shorter = other.with_stroke(0.99 * result.geometry.stroke_m)
+        assert usable_objective(shorter, iteration.envelope) < 1.075
     assert result.layout_stroke_m == iteration.geometry.stroke_m
     # Usable k by hand: the fitted base's legs with 10 % of the stroke off each end.
     reserve = DEFAULT_STROKE_MARGIN_FRACTION * result.geometry.stroke_m
@@ -218,8 +224,6 @@ def test_geometry_step_keeps_the_base_when_no_optimised_base_can_give_the_cues(
     k = workspace_objective(usable, iteration.envelope).objective
     np.testing.assert_allclose([result.k_usable, k], 1.075, atol=1e-3)  # brentq's xtol 1e-5 m
     assert result.k == workspace_objective(result.geometry, iteration.envelope).objective
-    shorter = iteration.geometry.with_stroke(0.99 * result.geometry.stroke_m)
-    assert usable_objective(shorter, iteration.envelope) < 1.075
     margin = feasibility_margin(result.geometry, DEFAULT_STROKE_MARGIN_FRACTION)(
         iteration.trajectories)
     assert margin >= 0.0 and margin == pytest.approx(result.final_margin, abs=1e-12)

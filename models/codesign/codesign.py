@@ -360,23 +360,46 @@ def codesign_pass(aircraft, params: WashoutParameters, flights: Sequence[FlightR
         k_usable=usable_objective(geometry, envelope, settings.stroke_margin_fraction))
 
 
+def _fitted_strokes(joints: HexapodGeometry, envelope: MotionEnvelope, fraction: float,
+                    targets: Sequence[float]) -> list[tuple[float, float]]:
+    """(stroke, usable k) of ``joints`` on actuators whose stroke gives each of the usable
+    ``targets`` k (Brent's method on k of the stroke at full resolution), shortest first."""
+    def k_of(stroke_m: float) -> float:
+        try:
+            return usable_objective(joints.with_stroke(stroke_m), envelope, fraction)
+        except GeometryError:  # the neutral pose is out of reach, or no stroke is left
+            return 0.0
+
+    high = joints.stroke_m
+    if not k_of(high) > max(targets):
+        return []
+    low = high
+    while k_of(low) >= 1.0 and low > 1e-3:
+        low *= 0.5
+    strokes = [low if k_of(low) >= target else
+               brentq(lambda s, k=target: k_of(s) - k, low, high, xtol=1e-5)
+               for target in targets]
+    return [(stroke, k_of(stroke)) for stroke in sorted(strokes)]
+
+
 def fit_stroke(last: CoDesignIteration, settings: PassSettings, *,
                k_slack: float = DEFAULT_K_SLACK, cue_fidelity: CueFidelity | None = None,
-               fidelity_of=None) -> CoDesignIteration | None:
+               fidelity_of=None, also: Sequence[HexapodGeometry] = ()
+               ) -> CoDesignIteration | None:
     """The last pass's base on the shortest actuators whose stroke its envelope fills.
 
     When more room no longer buys better cues and the usable k (the envelope in the
     stroke less its reserve, :func:`models.trajectory_feasibility.usable_objective`) is
     above 1 + ``k_slack``, the base is oversized for its washout. Its joints and neutral
-    pose are kept (:meth:`HexapodGeometry.with_stroke`) and the stroke is solved for a
-    usable k = 1 + ``k_slack``/2, the middle of the band (Brent's method,
-    :func:`scipy.optimize.brentq`, on k of the stroke at full resolution); failing a
-    check there, at the band's top.
-    The fitted base must pass what the pass's bases pass: every constraint of the
-    geometry search (:func:`models.optimisation.assess_geometry`, with the predicted cue
-    correlation), the bench's cue fidelity, and the trajectories' feasibility with the
-    stroke margin. The washout is the pass's own: on a smaller stroke it still runs
-    each flight at scale 1.0.
+    pose are kept (:meth:`HexapodGeometry.with_stroke`), or those of a base in ``also``
+    (e.g. the loop's start base: the geometry step ranked the joints at the longer
+    stroke) where they need less stroke, and the stroke is solved for a usable k =
+    1 + ``k_slack``/2, the middle of the band, or its top (:func:`_fitted_strokes`). The
+    shortest of these that passes what the pass's bases pass is taken: every
+    constraint of the geometry search (:func:`models.optimisation.assess_geometry`,
+    with the predicted cue correlation), the bench's cue fidelity, and the trajectories'
+    feasibility with the stroke margin. The washout is the pass's own: on a smaller
+    stroke it still runs each flight at scale 1.0.
 
     The reserve at each end is a share of the stroke (``settings.stroke_margin_fraction``)
     or the base's ``min_stroke_reserve_m`` (inside a design, the safety system's own
@@ -388,30 +411,21 @@ def fit_stroke(last: CoDesignIteration, settings: PassSettings, *,
     if not last.k_usable > 1.0 + k_slack:
         return None
     cpu = time.process_time()
-    base, envelope = last.geometry, last.envelope
+    envelope, fraction = last.envelope, settings.stroke_margin_fraction
     fidelity_of = fidelity_of or _bench_fidelities(cue_fidelity)
-
-    def k_of(stroke_m: float) -> float:
-        try:
-            return usable_objective(base.with_stroke(stroke_m), envelope,
-                                    settings.stroke_margin_fraction)
-        except GeometryError:  # the neutral pose is out of reach
-            return 0.0
-
-    low = base.stroke_m
-    while k_of(low) >= 1.0 and low > 1e-3:
-        low *= 0.5
+    targets = (1.0 + 0.5 * k_slack, 1.0 + 0.99 * k_slack)
+    options = sorted(
+        ((stroke, k_usable, n, joints) for n, joints in enumerate((last.geometry, *also))
+         for stroke, k_usable in _fitted_strokes(joints, envelope, fraction, targets)),
+        key=lambda option: option[:3])
     predictor = None if cue_fidelity is None else CuePredictor(
-        last.trajectories, base.pilot_head_m, REQUIRED_CORRELATION)
-    for target in (1.0 + 0.5 * k_slack, 1.0 + 0.99 * k_slack):
-        stroke = low if k_of(low) >= target else brentq(
-            lambda s, k=target: k_of(s) - k, low, base.stroke_m, xtol=1e-5)
-        fitted = base.with_stroke(stroke)
-        k_usable = k_of(stroke)
+        last.trajectories, last.geometry.pilot_head_m, REQUIRED_CORRELATION)
+    for stroke, k_usable, _, joints in options:
+        fitted = joints.with_stroke(stroke)
         design = assess_geometry(fitted, envelope, settings.constraints, predictor)
         if not 1.0 <= k_usable <= 1.0 + k_slack or min(design.margins.values()) < 0.0:
             continue
-        margin = feasibility_margin(fitted, settings.stroke_margin_fraction)(last.trajectories)
+        margin = feasibility_margin(fitted, fraction)(last.trajectories)
         fidelity = fidelity_of(fitted)
         if fidelity is not None:
             margin = min(margin, fidelity(last.trajectories))
@@ -569,7 +583,8 @@ def co_design(
         else:
             final = smaller
     fitted = fit_stroke(final, settings, k_slack=k_slack, cue_fidelity=cue_fidelity,
-                        fidelity_of=fidelity_of)
+                        fidelity_of=fidelity_of,
+                        also=() if final.geometry == geometry else (geometry,))
     if fitted is not None:
         iterations.append(fitted)
         final, ended = fitted, "fitted stroke"
