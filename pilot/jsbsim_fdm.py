@@ -36,7 +36,11 @@ kept to explain a failure. The aircraft's input sockets (``<input port=…>``, t
 read FlightGear's own properties (the Fokker 100 reads
 ``/sim/model/pushback/position-norm``); a property that JSBSim finds missing is
 created at 0 (the aircraft at rest on FlightGear's side) and named in
-:attr:`JsbsimFdm.created_properties`.
+:attr:`JsbsimFdm.created_properties`, except FlightGear's copies of JSBSim's own engine
+outputs (``/engines/engine[i]/mp-inhg``, ``rpm``, ``n1``…, :data:`_FLIGHTGEAR_ENGINE_OUTPUTS`),
+which FlightGear's JSBSim interface writes after every step: an aircraft's systems that
+read them get JSBSim's value, copied before each step (the P-51D's Merlin boost regulator
+reads the manifold pressure so; at a constant 0 it opens the throttle to 81 inHg at idle).
 
 **Holding the airframe** (:meth:`JsbsimFdm.frozen`): JSBSim's integrators set to
 none hold the aircraft's state while its forces, engines and control systems run on;
@@ -220,6 +224,25 @@ def engine_types(model: str) -> tuple[str, ...]:
     return tuple(types)
 
 
+def _flightgear_source(name: str) -> str | None:
+    """JSBSim's property that FlightGear copies into ``name``, or None.
+
+    Examples
+    --------
+    >>> _flightgear_source("/engines/engine/mp-inhg")
+    'propulsion/engine[0]/map-inhg'
+    >>> _flightgear_source("/engines/engine[1]/thruster/rpm")
+    'propulsion/engine[1]/propeller-rpm'
+    >>> _flightgear_source("/sim/model/pushback/position-norm") is None
+    True
+    """
+    match = _FLIGHTGEAR_ENGINE.match(name)
+    if match is None:
+        return None
+    source = dict(_FLIGHTGEAR_ENGINE_OUTPUTS).get(match.group(2))
+    return None if source is None else f"propulsion/engine[{match.group(1) or 0}]/{source}"
+
+
 # --------------------------------------------------------------------------------------
 # One instance
 # --------------------------------------------------------------------------------------
@@ -321,6 +344,13 @@ _YAW_COMMAND = "fcs/rudder-cmd-norm"
 #: Configuration for airborne flight: (property, value), each set where it exists.
 _CLEAN = (("gear/gear-cmd-norm", 0.0), ("gear/gear-pos-norm", 0.0),
           ("fcs/flap-cmd-norm", 0.0), ("fcs/flap-pos-norm", 0.0))
+#: FlightGear's copies of each engine's outputs (``/engines/engine[i]/NAME``, written by
+#: FlightGear's JSBSim interface after each step) and JSBSim's property of each.
+_FLIGHTGEAR_ENGINE_OUTPUTS = (("mp-inhg", "map-inhg"), ("rpm", "engine-rpm"), ("n1", "n1"),
+                              ("n2", "n2"), ("thruster/rpm", "propeller-rpm"),
+                              ("oil-temperature-degf", "oil-temperature-degF"),
+                              ("cht-degf", "cht-degF"), ("egt-degf", "egt-degF"))
+_FLIGHTGEAR_ENGINE = re.compile(r"^/engines/engine(?:\[(\d+)\])?/(.+)$")
 #: What each engine type needs to run (JSBSim's FGPiston, FGTurbine, FGTurboProp).
 _ENGINE_START = {
     "piston": (("propulsion/magneto_cmd", 3.0), ("propulsion/starter_cmd", 1.0)),
@@ -375,6 +405,11 @@ class JsbsimFdm:
         self.fdm = fdm
         self.engine_types = engine_types(model)
         self._manager = fdm.get_property_manager()
+        # FlightGear's copies that the aircraft's systems declare (the P-51D's)
+        self._mirrors = [(copy, source) for engine in range(self.engine_count)
+                         for name, _ in _FLIGHTGEAR_ENGINE_OUTPUTS
+                         if self.has(copy := f"/engines/engine[{engine}]/{name}")
+                         and self.has(source := _flightgear_source(copy))]
 
     # -- properties ------------------------------------------------------------------
 
@@ -423,10 +458,26 @@ class JsbsimFdm:
                 if missing is None:
                     raise JsbsimModelError(f"{self.model}: JSBSim cannot initialise the flight "
                                            f"({str(err).strip()})") from None
-                self.fdm[missing.group(1)] = 0.0
-                self.created_properties.append(missing.group(1))
+                self._create(missing.group(1))
         raise JsbsimModelError(f"{self.model}: JSBSim cannot initialise the flight (its systems "
                                f"miss the properties {', '.join(self.created_properties)})")
+
+    def _create(self, name: str) -> None:
+        """Create the missing property ``name``: at 0, or as a mirror of JSBSim's own
+        engine output where it is FlightGear's copy of one (module docstring)."""
+        source = _flightgear_source(name)
+        if source is not None and self.has(source):
+            self._mirrors.append((name, source))
+            self.fdm[name] = self.fdm[source]
+        else:
+            self.fdm[name] = 0.0
+        self.created_properties.append(name)
+
+    def _run(self) -> None:
+        """One JSBSim step, FlightGear's copies of the engine outputs updated first."""
+        for copy, source in self._mirrors:
+            self.fdm[copy] = self.fdm[source]
+        self.fdm.run()
 
     def set_throttle(self, throttle_norm: float) -> None:
         """Every engine's throttle, and FlightGear's throttle where the aircraft reads it."""
@@ -434,18 +485,21 @@ class JsbsimFdm:
             self.fdm[f"fcs/throttle-cmd-norm[{engine}]"] = throttle_norm
             self._set_existing(((f"/controls/engines/engine[{engine}]/throttle", throttle_norm),))
 
-    def set_condition(self, condition: Condition) -> None:
-        """Set ``condition`` as JSBSim's initial condition and commands (no ``run_ic``)."""
+    def set_condition(self, condition: Condition, beta_rad: float = 0.0,
+                      rates_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
+        """Set ``condition`` as JSBSim's initial condition and commands (no ``run_ic``);
+        ``beta_rad`` and the body rates (p, q, r) [rad/s] away from steady flight (a
+        linearisation's steps)."""
         fdm = self.fdm
         fdm["ic/h-agl-ft"] = condition.altitude_m / M_PER_FT
         fdm["ic/vt-fps"] = condition.airspeed_m_s / M_PER_FT
         fdm["ic/alpha-rad"] = condition.alpha_rad
         fdm["ic/gamma-rad"] = condition.gamma_rad
         fdm["ic/phi-rad"] = condition.phi_rad
-        fdm["ic/beta-rad"] = 0.0
+        fdm["ic/beta-rad"] = beta_rad
         fdm["ic/psi-true-rad"] = 0.0
-        for rate in "pqr":
-            fdm[f"ic/{rate}-rad_sec"] = 0.0
+        for rate, value in zip("pqr", rates_rad_s, strict=True):
+            fdm[f"ic/{rate}-rad_sec"] = value
         fdm[self.pitch_command] = condition.pitch_command_norm
         fdm[self.roll_command] = condition.roll_command_norm
         self._set_existing(((_YAW_COMMAND, condition.yaw_command_norm),))
@@ -468,20 +522,22 @@ class JsbsimFdm:
             self.fdm["propulsion/set-running"] = -1
             self.run_ic()  # again, with the engines running (module docstring, step 4)
 
-    def restart(self, condition: Condition) -> None:
+    def restart(self, condition: Condition, **steps: float) -> None:
         """``condition`` again (``run_ic``); engines and control systems keep their state.
+
+        ``steps``: ``beta_rad``, ``rates_rad_s`` of :meth:`set_condition`.
 
         ``run_ic`` keeps the state of JSBSim's piston and turbine engines, but sets each
         turboprop's N1 back to idle at the next step (FGTurboProp ends its trim phase
         so). Their N1 is put back after that step, taken with the airframe frozen.
         """
-        self.set_condition(condition)
+        self.set_condition(condition, **steps)
         turboprops = [i for i, kind in enumerate(self.engine_types) if kind == "turboprop"]
         spool = [self.fdm[f"propulsion/engine[{i}]/n1"] for i in turboprops]
         self.run_ic()
         if turboprops:
             with self.frozen():
-                self.fdm.run()
+                self._run()
             for engine, n1 in zip(turboprops, spool, strict=True):
                 self.fdm[f"propulsion/engine[{engine}]/n1"] = n1
 
@@ -528,7 +584,7 @@ class JsbsimFdm:
         fdm[self.pitch_command] = pitch_norm
         fdm[self.roll_command] = roll_norm
         self._set_existing(((_YAW_COMMAND, yaw_norm),))
-        self.fdm.run()
+        self._run()
         return self.accelerations()
 
     def calm(self) -> None:
@@ -549,7 +605,7 @@ class JsbsimFdm:
 
     def step(self) -> None:
         """One time step."""
-        self.fdm.run()
+        self._run()
 
     def read(self) -> FlightState:
         """The aircraft now (:class:`FlightState`, SI)."""
@@ -574,8 +630,8 @@ class JsbsimFdm:
 
     def accelerations(self) -> np.ndarray:
         """Run one step; u̇, v̇, ẇ [m/s²], ṗ, q̇, ṙ [rad/s²] of it (body axes)."""
+        self._run()
         fdm = self.fdm
-        fdm.run()
         return np.array([fdm["accelerations/udot-ft_sec2"] * M_PER_FT,
                          fdm["accelerations/vdot-ft_sec2"] * M_PER_FT,
                          fdm["accelerations/wdot-ft_sec2"] * M_PER_FT,

@@ -6,13 +6,17 @@ reduced with python-control):
 1. **Level speeds.** The speeds the aircraft can hold level at the trim height:
    from 1.2 times its clean stall speed (:func:`pilot.jsbsim_trim.stall_speed_m_s`,
    the 1-g stall margin of FAR 25.107/23.73's reference speeds) upwards in 10 %
-   steps, until no trim exists (the throttle is at full power). Given a throttle
+   steps, until no trim exists (the throttle is at full power), or, given a
+   throttle, until the scan has passed the minimum-power speed and reached that
+   throttle (each trim of a turboprop costs seconds of CPU). Given a throttle
    instead of an airspeed, the airspeed is solved for on the front side of the
    power curve (``scipy.optimize.brentq`` between two speeds of the scan).
 2. **Trim.** Level flight (γ = 0) at the requested airspeed and height, the
    throttle solved for (:func:`pilot.jsbsim_trim.trim`); an aircraft without an
    air-breathing engine glides, power off.
-3. **Linearisation.** ``jsbsim.FGLinearization`` at the trim. The longitudinal
+3. **Linearisation.** ``jsbsim.FGLinearization`` at the trim (for an aircraft without
+   engines or with turboprops, central differences on the held airframe:
+   :mod:`pilot.jsbsim_linear`). The longitudinal
    states (Vt, α, θ, q) and lateral states (β, φ, p, r) are kept; engine rpm,
    position and heading are dropped. The pitch input is the normalised elevator
    command and the roll input the normalised aileron command, each multiplied
@@ -44,6 +48,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 from cuebench.pilot.jsbsim_fdm import JsbsimModelError, aircraft_folder
+from cuebench.pilot.jsbsim_linear import held_linear_system
 from cuebench.pilot.jsbsim_trim import (
     Trim,
     TrimFailure,
@@ -120,8 +125,12 @@ def _trim(model: str, airspeed_m_s: float, altitude_m: float) -> Trim:
 
 
 @functools.lru_cache(maxsize=16)
-def level_speeds(model: str, altitude_m: float) -> LevelSpeeds:
+def level_speeds(model: str, altitude_m: float, up_to_throttle: float = math.inf
+                 ) -> LevelSpeeds:
     """The level-flight speeds of ``model`` at ``altitude_m`` (module recipe, step 1).
+
+    ``up_to_throttle`` [0, 1]: stop at the first speed past the minimum-power speed whose
+    throttle reaches it (the default scans to full power).
 
     Raises
     ------
@@ -145,6 +154,9 @@ def level_speeds(model: str, altitude_m: float) -> LevelSpeeds:
         throttles.append(level.throttle_norm)
         if level.gliding:
             break  # a glider: the slowest trimmed glide is enough
+        if len(throttles) > 1 and throttles[-2] < throttles[-1] and \
+                throttles[-1] >= up_to_throttle:
+            break  # on the front side, at the throttle asked for
     if not speeds:
         first = failures[0] if failures else TrimFailure("no speed below Mach 0.95")
         last = "" if len(failures) < 2 else (
@@ -180,7 +192,7 @@ def airspeed_for_throttle(
     slowest trimmed glide.
     """
     require_range("throttle_norm", throttle_norm, 0.0, 1.0, error=JsbsimModelError)
-    scan = level_speeds(model, altitude_m)
+    scan = level_speeds(model, altitude_m, throttle_norm)
     speeds, throttles = scan.front_side
     if clip:
         throttle_norm = min(max(throttle_norm, throttles[0]), max(throttles))
@@ -246,9 +258,21 @@ def _reduced_tf(a, b, c) -> control.TransferFunction:
     return control.tf(_clean(num), _clean(den))
 
 
+def _fglinearization_works(engine_types: tuple[str, ...]) -> bool:
+    """Whether ``jsbsim.FGLinearization`` linearises an aircraft with these engines.
+
+    Not without an engine (it reads the first engine's throttle and rpm, and crashes the
+    process), nor with a turboprop (for the PC-7 it had not returned after 5 min of CPU,
+    measured here): those are linearised by :func:`pilot.jsbsim_linear.held_linear_system`.
+    """
+    return bool(engine_types) and "turboprop" not in engine_types
+
+
 def linearise(trim_: Trim) -> LinearModel:
     """Linearise ``trim_``'s aircraft with ``jsbsim.FGLinearization`` (module recipe, step 3)."""
-    system = fly_trim(trim_).linear_system()
+    fdm = fly_trim(trim_)
+    system = (fdm.linear_system() if _fglinearization_works(fdm.engine_types)
+              else held_linear_system(fdm, trim_.condition))
     a, b = system.a, system.b
     states, inputs = list(system.states), list(system.inputs)
     models, signs = {}, {}

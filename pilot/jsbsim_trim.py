@@ -20,8 +20,14 @@ angle solved for). It solves, in JSBSim's own pairing of states and controls
   their steady state by time stepping with the airframe held at the condition
   (:meth:`JsbsimFdm.frozen`).
 
-Tolerances are JSBSim's own (FGTrim): 1e-3 ft/s² on u̇, v̇, ẇ (3e-4 m/s²) and
-1e-4 rad/s² on ṗ, q̇, ṙ.
+The solve aims at JSBSim's own tolerances (FGTrim): 1e-3 ft/s² on u̇, v̇, ẇ (3e-4 m/s²)
+and 1e-4 rad/s² on ṗ, q̇, ṙ. A trim is accepted within 1e-3 m/s² and 1e-3 rad/s²
+(:data:`ACCEPTED_LINEAR_M_S2`, :data:`ACCEPTED_ANGULAR_RAD_S2`): some engines' governors
+never settle to FGTrim's figures (a turboprop's N1 and propeller creep by ~1e-6 rad/s²
+per step), and a residual that small is steady flight for a simulator's pilot, 50 times
+below the otoliths' threshold of specific force (about 0.05 m/s²) and 9 times below the
+semicircular canals' of angular acceleration (about 0.5 °/s², 8.7e-3 rad/s²; Benson
+et al. 1986), and the pilot model flies the aircraft from the trim in any case.
 
 **Why not JSBSim's FGTrim.** It brings the engines to their steady state with
 FGPropulsion::GetSteadyState, which marches each engine alone with a 0.5 s step.
@@ -61,6 +67,8 @@ from cuebench.pilot.validation import require_range
 from scipy import optimize
 
 __all__ = [
+    "ACCEPTED_ANGULAR_RAD_S2",
+    "ACCEPTED_LINEAR_M_S2",
     "GLIDING_ENGINES",
     "Trim",
     "TrimFailure",
@@ -77,9 +85,14 @@ GLIDING_ENGINES = ("rocket",)
 #: Converged: |u̇|, |v̇|, |ẇ| ≤ 3.048e-4 m/s² and |ṗ|, |q̇|, |ṙ| ≤ 1e-4 rad/s² (FGTrim's).
 _LINEAR_TOLERANCE_M_S2 = 1e-3 * M_PER_FT
 _ANGULAR_TOLERANCE_RAD_S2 = 1e-4
+#: Accepted residuals of a trim (module docstring) [m/s², rad/s²].
+ACCEPTED_LINEAR_M_S2 = 1e-3
+ACCEPTED_ANGULAR_RAD_S2 = 1e-3
 #: Settled: every acceleration changes by less than a tenth of its tolerance over 0.25 s.
 _SETTLE_WINDOW_S = 0.25
 _SETTLE_LIMIT_S = 40.0
+#: Settling after a restart of the inner solve [s]: the restart moves a governor by one step.
+_RESETTLE_S = 2.0
 _MAX_BANK_RAD = 0.1
 #: Passes of the inner solve: held airframe, then restarted at its solution.
 _INNER_PASSES = 4
@@ -170,8 +183,10 @@ class TrimFailure(JsbsimModelError):
         self.states = states
 
 
-def _tolerances() -> np.ndarray:
-    linear, angular = _LINEAR_TOLERANCE_M_S2, _ANGULAR_TOLERANCE_RAD_S2
+def _tolerances(accepted: bool = False) -> np.ndarray:
+    """|u̇ v̇ ẇ ṗ q̇ ṙ| of a converged trim: FGTrim's, or the accepted ones."""
+    linear, angular = ((ACCEPTED_LINEAR_M_S2, ACCEPTED_ANGULAR_RAD_S2) if accepted else
+                       (_LINEAR_TOLERANCE_M_S2, _ANGULAR_TOLERANCE_RAD_S2))
     return np.array([linear, linear, linear, angular, angular, angular])
 
 
@@ -277,24 +292,32 @@ class _Problem:
 
         Least squares on the held airframe (:meth:`inner_residual`), then a restart at the
         solution with the engines settled; repeated (at most :data:`_INNER_PASSES` times)
-        until the restarted state holds the solution within tolerance, as the held one
-        differs from it in the second order of the change of α.
+        until the restarted state holds the solution within tolerance. The held airframe
+        differs from the restarted one (in the second order of the change of α, and by the
+        engines' settling: a propeller's slipstream and torque; the engines are settled after
+        each restart, before the held solve): each pass after the first
+        solves the held residual plus that difference at the last estimate (a defect
+        correction), so the passes converge on the restarted state's trim, not the held one's.
         """
+        defect, settled = np.zeros(len(self.states)), None
+        low, high = np.array(self.bounds).T
         for _ in range(_INNER_PASSES):
             self.fdm.restart(dataclasses.replace(self.condition, phi_rad=0.0))
+            _engines_settle(self.fdm, _RESETTLE_S)  # a restart moves a turboprop's governor
             self.held_theta_rad = self.fdm.read().attitude_rad[1]
-            x0 = np.array([getattr(self.condition, name) for name in self.inner])
-            low, high = np.array(self.bounds).T
+            x0 = np.clip([getattr(self.condition, name) for name in self.inner], low, high)
             with self.fdm.frozen():
+                if settled is not None:
+                    defect = settled - self.inner_residual(x0)
                 result = optimize.least_squares(
-                    self.inner_residual, np.clip(x0, low, high), jac=self.inner_jacobian,
-                    bounds=(low, high), method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10,
-                    gtol=1e-10, max_nfev=50)
+                    lambda x, d=defect: self.inner_residual(x) + d, x0,
+                    jac=self.inner_jacobian, bounds=(low, high), method="trf", x_scale="jac",
+                    xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=50)
                 self.fdm.calm()
             self.condition = self.with_inner(result.x)
             accelerations = self.settled_accelerations()
-            if all(abs(accelerations[_STATE_INDEX[s]]) <= _tolerances()[_STATE_INDEX[s]]
-                   for s in self.states):
+            settled = np.array([accelerations[_STATE_INDEX[s]] for s in self.states]) / self.scale
+            if np.all(np.abs(settled) <= 1.0):
                 break
         return accelerations
 
@@ -337,15 +360,15 @@ class _Problem:
         return settled.accelerations
 
     def converged(self) -> bool:
-        """Whether u̇ and the inner states are within tolerance at the current estimate."""
-        accelerations, tolerance = np.abs(self.settled_accelerations()), _tolerances()
+        """Whether u̇ and the inner states are within the accepted residuals now."""
+        accelerations, tolerance = np.abs(self.settled_accelerations()), _tolerances(True)
         return all(accelerations[_STATE_INDEX[s]] <= tolerance[_STATE_INDEX[s]]
                    for s in ("udot", *self.states))
 
     def failure(self, where: str) -> TrimFailure:
         """The states that did not converge at the current estimate, as a one-line error."""
         accelerations = self.settled_accelerations()
-        tolerance = _tolerances()
+        tolerance = _tolerances(True)
         rows = []
         for state in ("udot", *self.states):
             residual = accelerations[_STATE_INDEX[state]]

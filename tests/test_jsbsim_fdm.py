@@ -116,6 +116,21 @@ def test_unknown_model_and_missing_properties():
     assert "/sim/model/pushback/position-norm" in fdm.created_properties
 
 
+def test_flightgear_copies_of_engine_outputs_follow_jsbsim():
+    # The P-51D's Merlin boost regulator reads FlightGear's /engines/engine/mp-inhg; as a
+    # constant 0 it opened the throttle to 81 inHg at a zero command. Mirrored, the
+    # regulator closes the butterfly at idle: 11.5 inHg after 10 s (its target is
+    # 10.95 inHg, Systems/propulsion.xml; closed, the regulator stops).
+    fdm = JsbsimFdm("p51d")
+    fdm.initialise(Condition(300.0, 70.0, alpha_rad=0.05, throttle_norm=0.0))
+    for _ in range(1200):
+        fdm.step()
+    assert ("/engines/engine[0]/mp-inhg", "propulsion/engine[0]/map-inhg") in fdm._mirrors
+    assert 10.95 <= fdm.get("propulsion/engine/map-inhg") <= 12.0
+    assert fdm.get("/engines/engine/mp-inhg") == pytest.approx(
+        fdm.get("propulsion/engine/map-inhg"), rel=1e-3)
+
+
 def _turbulence(heading_rad: float):
     fdm = JsbsimFdm("c172p")
     fdm.atmosphere(seed=7, turbulence_w20_m_s=5.0)

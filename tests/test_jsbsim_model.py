@@ -136,3 +136,27 @@ def test_a_generated_design_runs_at_the_stroke_its_trade_off_chooses():
     assert generated["simulator"] == "general_aviation"
     assert load_design_config(data / "c172p_design.toml").codesign.choose_stroke is True
     assert load_design_config(data / "wright_flyer_design.toml").codesign.choose_stroke is False
+
+
+def test_held_linearisation_matches_fglinearization_and_linearises_a_glider():
+    # c172p at 55 m/s: the central differences on the held airframe against JSBSim's own
+    # FGLinearization. The lateral block and the inputs agree to 1e-3 of their size, the
+    # short period to 0.1 %; the Vt row differs (FGLinearization keeps the rpm a state).
+    from cuebench.pilot.jsbsim_linear import INPUTS, STATES, held_linear_system
+    from cuebench.pilot.jsbsim_trim import fly_trim
+
+    level = trim_level_flight("c172p", 55.0, 300.0)
+    reference = fly_trim(level).linear_system()
+    held = held_linear_system(fly_trim(level), level.condition)
+    rows = [reference.states.index(name) for name in STATES]
+    a = reference.a[np.ix_(rows, rows)]
+    b = reference.b[np.ix_(rows, [reference.inputs.index(name) for name in INPUTS])]
+    lateral = np.ix_(range(4, 8), range(4, 8))
+    assert np.max(np.abs(held.a[lateral] - a[lateral])) <= 1e-3 * np.max(np.abs(a[lateral]))
+    assert np.max(np.abs(held.b - b)) <= 1e-3 * np.max(np.abs(b))
+    short_period = max(np.linalg.eigvals(a[:4, :4]), key=abs)
+    assert np.min(np.abs(np.linalg.eigvals(held.a[:4, :4]) - short_period)) \
+        <= 1e-3 * abs(short_period)
+    # a glider (no engine: FGLinearization would crash the process) is linearised
+    glider = linearise(trim_level_flight("SGS", 21.6, 300.0))
+    assert glider.trim.gliding and len(glider.pitch.poles()) == 4
