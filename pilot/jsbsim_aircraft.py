@@ -320,9 +320,10 @@ def _aircraft_text(result: JsbsimAircraft) -> str:
     header = _comment(f"""
 {trim.model}: linear attitude dynamics from JSBSim (written by cuebench aircraft from-jsbsim).
 Trim: level flight at {trim.airspeed_m_s:.3f} m/s true airspeed, {trim.altitude_m:g} m above ground,
-throttle {trim.throttle_norm:.4f} (JSBSim trim do_trim(1)), alpha {trim.alpha_rad:.4f} rad,
-pitch command {trim.pitch_command_norm:.4f}. Linearised with jsbsim.FGLinearization; states
-(Vt, alpha, theta, q) and (beta, phi, p, r) kept, rpm and position dropped; reduced with
+throttle {trim.throttle_norm:.4f} (pilot.jsbsim_trim), alpha {trim.alpha_rad:.4f} rad,
+pitch command {trim.pitch_command_norm:.4f}. Linearised by central differences of JSBSim's
+state derivatives (pilot.jsbsim_linear); states (Vt, alpha, theta, q) and (beta, phi, p, r),
+the engines as settled at the trim; reduced with
 control.ss2tf + minreal. Controls: the normalised JSBSim commands times the sign that gives
 nose up / right roll (pitch {linear.pitch_nose_up_sign:+g} x fcs/elevator-cmd-norm, roll
 {linear.roll_right_sign:+g} x fcs/aileron-cmd-norm). Attitudes in rad.

@@ -1,18 +1,20 @@
-"""JSBSim's linearisation of an aircraft without engines, by central differences.
+"""The linearisation of a trimmed JSBSim aircraft, by central differences on the held airframe.
 
 ``jsbsim.FGLinearization`` (:meth:`pilot.jsbsim_fdm.JsbsimFdm.linear_system`) builds its
-state space with the throttle and the engine rpm of the aircraft's first engine: for
-an aircraft without engines (a glider: JSBSim's SGS, minisgs, sgs126, sgs233) it
-reads an engine that does not exist and crashes the process (a segmentation fault,
-measured here with JSBSim 1.3), and for a turboprop it may not return (the PC-7's).
-:func:`held_linear_system` gives the same system
-for the states cuebench keeps, (Vt, α, θ, q) and (β, φ, p, r), and the inputs
-``DeCmd``, ``DaCmd``: each column by a central difference of the state derivatives
-at the trim, the state (or the command) stepped each way from a restart at the trim
+state space with the throttle and the engine rpm of the aircraft's engines: for an
+aircraft without engines (a glider: JSBSim's SGS, minisgs, sgs126, sgs233) it reads an
+engine that does not exist and crashes the process (a segmentation fault, measured
+here with JSBSim 1.3), and it brings the engines to their steady state with
+FGPropulsion::GetSteadyState, which had not returned after minutes of CPU for the
+PC-7 and the PA-28. :func:`held_linear_system` gives the same system for the states
+cuebench keeps, (Vt, α, θ, q) and (β, φ, p, r), and the inputs ``DeCmd``, ``DaCmd``
+(the c172p's: the lateral block and the inputs within 1e-3 of FGLinearization's, the
+short period within 0.1 %; the engines stay as settled at the trim, with no rpm
+state): each column by a central difference of the state derivatives at the trim,
+the state (or the command) stepped each way from a restart at the trim
 (:meth:`JsbsimFdm.restart`: a turboprop's N1 kept) and the derivatives read on the held
-airframe (:meth:`JsbsimFdm.frozen`), with
-JSBSim's trim status on so the actuators pass the command through, as
-FGLinearization does. Units are JSBSim's (Vt in ft/s, angles in rad).
+airframe (:meth:`JsbsimFdm.frozen`), with JSBSim's trim status on so the actuators pass
+the command through. Units are JSBSim's (Vt in ft/s, angles in rad).
 
 The derivatives: V̇t = (u u̇ + v v̇ + w ẇ)/Vt and α̇, β̇ as JSBSim's auxiliary gives them
 (``aero/alphadot-rad_sec``, ``aero/betadot-rad_sec``); φ̇ = p + tan θ (q sin φ + r cos φ)

@@ -14,9 +14,13 @@ reduced with python-control):
 2. **Trim.** Level flight (γ = 0) at the requested airspeed and height, the
    throttle solved for (:func:`pilot.jsbsim_trim.trim`); an aircraft without an
    air-breathing engine glides, power off.
-3. **Linearisation.** ``jsbsim.FGLinearization`` at the trim (for an aircraft without
-   engines or with turboprops, central differences on the held airframe:
-   :mod:`pilot.jsbsim_linear`). The longitudinal
+3. **Linearisation.** Central differences of JSBSim's state derivatives on the held
+   airframe at the trim (:mod:`pilot.jsbsim_linear`; the engines as settled at the
+   trim). ``jsbsim.FGLinearization`` gives the same system where it returns (the
+   c172p's: lateral block and inputs within 1e-3, short period within 0.1 %), but it
+   crashes without an engine (the gliders), and its engine steady state
+   (FGPropulsion::GetSteadyState, the 0.5 s march that :mod:`pilot.jsbsim_trim`
+   avoids) had not returned after minutes of CPU for the PC-7 and the PA-28. The longitudinal
    states (Vt, α, θ, q) and lateral states (β, φ, p, r) are kept; engine rpm,
    position and heading are dropped. The pitch input is the normalised elevator
    command and the roll input the normalised aileron command, each multiplied
@@ -258,21 +262,9 @@ def _reduced_tf(a, b, c) -> control.TransferFunction:
     return control.tf(_clean(num), _clean(den))
 
 
-def _fglinearization_works(engine_types: tuple[str, ...]) -> bool:
-    """Whether ``jsbsim.FGLinearization`` linearises an aircraft with these engines.
-
-    Not without an engine (it reads the first engine's throttle and rpm, and crashes the
-    process), nor with a turboprop (for the PC-7 it had not returned after 5 min of CPU,
-    measured here): those are linearised by :func:`pilot.jsbsim_linear.held_linear_system`.
-    """
-    return bool(engine_types) and "turboprop" not in engine_types
-
-
 def linearise(trim_: Trim) -> LinearModel:
-    """Linearise ``trim_``'s aircraft with ``jsbsim.FGLinearization`` (module recipe, step 3)."""
-    fdm = fly_trim(trim_)
-    system = (fdm.linear_system() if _fglinearization_works(fdm.engine_types)
-              else held_linear_system(fdm, trim_.condition))
+    """Linearise ``trim_``'s aircraft (module recipe, step 3)."""
+    system = held_linear_system(fly_trim(trim_), trim_.condition)
     a, b = system.a, system.b
     states, inputs = list(system.states), list(system.inputs)
     models, signs = {}, {}
