@@ -12,9 +12,10 @@ cuebench keeps, (Vt, α, θ, q) and (β, φ, p, r), and the inputs ``DeCmd``, ``
 short period within 0.1 %; the engines stay as settled at the trim, with no rpm
 state): each column by a central difference of the state derivatives at the trim,
 the state (or the command) stepped each way from a restart at the trim
-(:meth:`JsbsimFdm.restart`: a turboprop's N1 kept) and the derivatives read on the held
-airframe (:meth:`JsbsimFdm.frozen`), with JSBSim's trim status on so the actuators pass
-the command through. Units are JSBSim's (Vt in ft/s, angles in rad).
+(:meth:`JsbsimFdm.restart`: a turboprop's N1 kept), its engines settled again (a restart
+moves a turboprop's governor: unsettled, the PC-7's roll pole came out at +6/s) and the
+derivatives read on the held airframe (:meth:`JsbsimFdm.frozen`), with JSBSim's trim
+status on so the actuators pass the command through. Units are JSBSim's (Vt in ft/s, angles in rad).
 
 The derivatives: V̇t = (u u̇ + v v̇ + w ẇ)/Vt and α̇, β̇ as JSBSim's auxiliary gives them
 (``aero/alphadot-rad_sec``, ``aero/betadot-rad_sec``); φ̇ = p + tan θ (q sin φ + r cos φ)
@@ -28,6 +29,7 @@ import math
 
 import numpy as np
 from cuebench.pilot.jsbsim_fdm import Condition, JsbsimFdm, LinearSystem
+from cuebench.pilot.jsbsim_trim import engines_settle
 from cuebench.pilot.units import M_PER_FT
 
 __all__ = ["INPUTS", "STATES", "held_linear_system"]
@@ -35,9 +37,11 @@ __all__ = ["INPUTS", "STATES", "held_linear_system"]
 #: The states and inputs, in JSBSim's names (FGLinearization's).
 STATES = ("Vt", "Alpha", "Theta", "Q", "Beta", "Phi", "P", "R")
 INPUTS = ("DeCmd", "DaCmd")
+#: The engines' settling after each restart [s] (at most; the trim's criterion).
+_SETTLE_S = 2.0
 #: Central-difference steps: Vt [ft/s], angles [rad], rates [rad/s], commands [1].
-_STEPS = {"Vt": 0.1, "Alpha": 1e-4, "Theta": 1e-4, "Q": 1e-4, "Beta": 1e-4, "Phi": 1e-4,
-          "P": 1e-4, "R": 1e-4, "DeCmd": 1e-3, "DaCmd": 1e-3}
+_STEPS = {"Vt": 1.0, "Alpha": 1e-3, "Theta": 1e-3, "Q": 1e-3, "Beta": 1e-3, "Phi": 1e-3,
+          "P": 1e-3, "R": 1e-3, "DeCmd": 1e-2, "DaCmd": 1e-2}
 
 
 def _perturbed(fdm: JsbsimFdm, trim: Condition, name: str, step: float) -> np.ndarray:
@@ -62,6 +66,7 @@ def _perturbed(fdm: JsbsimFdm, trim: Condition, name: str, step: float) -> np.nd
     elif name == "DaCmd":
         condition = dataclasses.replace(trim, roll_command_norm=trim.roll_command_norm + step)
     fdm.restart(condition, beta_rad=beta, rates_rad_s=tuple(rates))
+    engines_settle(fdm, _SETTLE_S)  # a restart moves a turboprop's governor
     with fdm.frozen():
         udot, vdot, wdot, pdot, qdot, rdot = fdm.accelerations()
     u, v, w = (fdm.get(f"velocities/{k}-fps") for k in "uvw")

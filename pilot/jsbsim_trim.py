@@ -73,6 +73,7 @@ __all__ = [
     "Trim",
     "TrimFailure",
     "TrimState",
+    "engines_settle",
     "excess_acceleration_m_s2",
     "fly_trim",
     "stall_speed_m_s",
@@ -192,7 +193,7 @@ def _tolerances(accepted: bool = False) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Settling:
-    """How the engines and systems ran at a held condition (:func:`_engines_settle`)."""
+    """How the engines and systems ran at a held condition (:func:`engines_settle`)."""
 
     steps: int | None  # to the steady state; None: not within the limit
     accelerations: np.ndarray  # at the last step (u̇ v̇ ẇ ṗ q̇ ṙ)
@@ -212,7 +213,7 @@ class _Settling:
                 f"control system that hunts")
 
 
-def _engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settling:
+def engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settling:
     """Run the engines and systems to their steady state at the condition set last.
 
     The airframe is held (:meth:`JsbsimFdm.frozen`). Steady: every acceleration changes
@@ -303,7 +304,7 @@ class _Problem:
         low, high = np.array(self.bounds).T
         for _ in range(_INNER_PASSES):
             self.fdm.restart(dataclasses.replace(self.condition, phi_rad=0.0))
-            _engines_settle(self.fdm, _RESETTLE_S)  # a restart moves a turboprop's governor
+            engines_settle(self.fdm, _RESETTLE_S)  # a restart moves a turboprop's governor
             self.held_theta_rad = self.fdm.read().attitude_rad[1]
             x0 = np.clip([getattr(self.condition, name) for name in self.inner], low, high)
             with self.fdm.frozen():
@@ -327,7 +328,7 @@ class _Problem:
         self.fdm.restart(self.condition)
         if self.steady_state_helps:
             self.fdm.steady_engines()
-        settled = _engines_settle(self.fdm)
+        settled = engines_settle(self.fdm)
         if settled.steps is None:
             thrust = self.fdm.thrust_n
             if self.fdm.engine_count and abs(thrust) < 1e-3 * self.fdm.weight_n:
@@ -351,7 +352,7 @@ class _Problem:
         propeller back at speed before u̇ is read.
         """
         self.fdm.restart(self.condition)
-        settled = _engines_settle(self.fdm)
+        settled = engines_settle(self.fdm)
         if settled.steps is None:
             raise TrimFailure(f"{self.fdm.model}: the engines do not settle again at "
                               f"{_CONTROL_NAMES[self.outer]} "
@@ -543,7 +544,7 @@ def fly_trim(trim_: Trim, dt_s: float = 1.0 / 120.0, *,
     fdm.initialise(trim_.condition)
     fdm.set_trim_status(True)
     fdm.steady_engines()
-    settled = _engines_settle(fdm)
+    settled = engines_settle(fdm)
     if settled.steps is None:
         raise TrimFailure(f"{trim_.model}: the engines do not settle at the trim again "
                           f"({settled.unsettled()})")
@@ -569,7 +570,7 @@ def excess_acceleration_m_s2(trim_: Trim, throttle_norm: float) -> float:
     condition = dataclasses.replace(trim_.condition, throttle_norm=throttle_norm)
     fdm.restart(condition)
     fdm.steady_engines()
-    settled = _engines_settle(fdm)
+    settled = engines_settle(fdm)
     if settled.steps is None:
         raise TrimFailure(f"{trim_.model}: the engines do not settle at throttle "
                           f"{throttle_norm:g} ({settled.unsettled()})")
