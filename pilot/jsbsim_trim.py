@@ -92,6 +92,8 @@ ACCEPTED_ANGULAR_RAD_S2 = 1e-3
 #: Settled: every acceleration changes by less than a tenth of its tolerance over 0.25 s.
 _SETTLE_WINDOW_S = 0.25
 _SETTLE_LIMIT_S = 40.0
+#: The mean of a governor's limit cycle is taken over this [s] (:func:`engines_settle`).
+_CYCLE_WINDOW_S = 1.0
 #: Settling after a restart of the inner solve [s]: the restart moves a governor by one step.
 _RESETTLE_S = 2.0
 _MAX_BANK_RAD = 0.1
@@ -217,16 +219,33 @@ def engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settlin
     """Run the engines and systems to their steady state at the condition set last.
 
     The airframe is held (:meth:`JsbsimFdm.frozen`). Steady: every acceleration changes
-    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`.
+    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`; or, for a
+    governor that hunts in a limit cycle (of a period well below
+    :data:`_CYCLE_WINDOW_S`), the mean of each acceleration over the last
+    :data:`_CYCLE_WINDOW_S` changes by less than a tenth of its tolerance in
+    :data:`_SETTLE_WINDOW_S` while its ripple stays within the accepted residual (module
+    docstring): steady in the mean, and the accelerations are those means.
     """
     dt = fdm.dt_s
     window = deque(maxlen=max(round(_SETTLE_WINDOW_S / dt), 8))
-    tolerance = 0.1 * _tolerances()
+    cycle = deque(maxlen=max(round(_CYCLE_WINDOW_S / dt), 32))
+    tolerance, accepted = 0.1 * _tolerances(), _tolerances(True)
+    previous = None
     with fdm.frozen():
         for step in range(round(limit_s / dt)):
             window.append(fdm.accelerations())
-            if len(window) == window.maxlen and np.all(np.ptp(window, axis=0) <= tolerance):
-                return _Settling(step + 1, window[-1], np.ptp(window, axis=0))
+            cycle.append(window[-1])
+            if len(window) < window.maxlen:
+                continue
+            ripple = np.ptp(window, axis=0)
+            if np.all(ripple <= tolerance):
+                return _Settling(step + 1, window[-1], ripple)
+            if len(cycle) == cycle.maxlen and (step + 1) % window.maxlen == 0:
+                mean = np.mean(cycle, axis=0)
+                if previous is not None and np.all(np.abs(mean - previous) <= tolerance) \
+                        and np.all(np.ptp(cycle, axis=0) <= accepted):
+                    return _Settling(step + 1, mean, ripple)
+                previous = mean
     return _Settling(None, window[-1], np.ptp(window, axis=0))
 
 
@@ -250,6 +269,7 @@ class _Problem:
         self.scale = np.array([_tolerances()[_STATE_INDEX[s]] for s in self.states])
         self.steady_state_helps = True
         self.held_theta_rad = 0.0
+        self.outer_bounds = _OUTER_BOUNDS.get(outer, (-math.inf, math.inf))  # _solve's
 
     def with_inner(self, x: np.ndarray) -> Condition:
         return dataclasses.replace(self.condition, **dict(zip(self.inner, map(float, x),
@@ -377,7 +397,8 @@ class _Problem:
                 continue
             name = self.outer if state == "udot" else self.inner[self.states.index(state)]
             value = getattr(self.condition, name)
-            bounds = _OUTER_BOUNDS.get(name) or self.bounds[self.inner.index(name)]
+            bounds = (self.outer_bounds if name == self.outer
+                      else self.bounds[self.inner.index(name)])
             at_limit = bool(np.isclose(value, bounds, atol=1e-6).any())
             rows.append(TrimState(state, residual, _CONTROL_NAMES[name], value, at_limit))
         rows.sort(key=lambda row: not row.at_limit)
@@ -493,6 +514,7 @@ def _solve(problem: _Problem, first: float, step: float, bounds: tuple[float, fl
     next, so a second evaluation of a bracket's end could differ in its last digits.
     """
     values: dict[float, float] = {}
+    problem.outer_bounds = bounds
 
     def residual(value: float) -> float:
         if value not in values:

@@ -160,3 +160,35 @@ def test_held_linearisation_matches_fglinearization_and_linearises_a_glider():
     # a glider (no engine: FGLinearization would crash the process) is linearised
     glider = linearise(trim_level_flight("SGS", 21.6, 300.0))
     assert glider.trim.gliding and len(glider.pitch.poles()) == 4
+
+
+class _Hunting:
+    """A held airframe whose u̇ rides a governor's limit cycle: 1e-2 m/s² mean, ± amplitude
+    [m/s²] at 8 Hz (±2e-4: no 0.25 s window is steady to FGTrim's 3e-5 m/s²), and a drift."""
+
+    dt_s = 1.0 / 120.0
+
+    def __init__(self, amplitude: float, drift_m_s3: float = 0.0) -> None:
+        self.amplitude, self.drift, self.t = amplitude, drift_m_s3, 0.0
+
+    def frozen(self):
+        import contextlib
+
+        return contextlib.nullcontext()
+
+    def accelerations(self):
+        self.t += self.dt_s
+        udot = 1e-2 + self.drift * self.t + self.amplitude * np.sin(2 * np.pi * 8.0 * self.t)
+        return np.array([udot, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_a_hunting_governor_is_steady_in_the_mean_and_a_drift_is_not():
+    from cuebench.pilot.jsbsim_trim import engines_settle
+
+    settled = engines_settle(_Hunting(2e-4), limit_s=10.0)
+    assert settled.steps is not None and settled.steps * _Hunting.dt_s <= 2.0
+    assert abs(settled.accelerations[0] - 1e-2) <= 3e-5  # the cycle's mean, within FGTrim's
+    # a ripple beyond the accepted 1e-3 m/s² peak to peak is not steady flight
+    assert engines_settle(_Hunting(6e-4), limit_s=10.0).steps is None
+    # nor is a mean that drifts by 1e-3 m/s² per second
+    assert engines_settle(_Hunting(2e-4, drift_m_s3=1e-3), limit_s=10.0).steps is None
