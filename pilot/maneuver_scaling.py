@@ -22,6 +22,8 @@ the limit load factor of its category), with a ``scale`` in (0, 1] that
 - **turbulence**: MIL-F-8785C W20 = 0.1 V (straight flight) and 0.05 V (the
   others), at most 7.7 m/s (15 kt, "light");
 - **gust**: a 1 − cos gust of 0.1 V up and from the left, at most 5 m/s;
+- **sample rate**: 100 Hz, doubled until the fastest pole spans two steps
+  (:func:`sample_rate_hz`);
 - **guidance**: the altitude-hold loop as a second-order loop of
   ω_h = 0.5 rad/s, ζ = 0.7 through ḣ ≈ V θ: k_h = ω_h² / V, k_ḣ = 2 ζ ω_h / V.
 
@@ -50,12 +52,28 @@ from cuebench.pilot.maneuvers import FlightSetup, Gust, Maneuver, ManeuverSet
 from cuebench.pilot.units import GRAVITY_M_S2 as _G
 
 __all__ = ["LOAD_FACTOR_LIMITS", "Performance", "control_ranges", "performance",
-           "scaled_maneuvers"]
+           "sample_rate_hz", "scaled_maneuvers"]
 
 _STANDARD_RATE_RAD_S = math.radians(3.0)
 _LIGHT_W20_M_S = 7.7
 _SURFACES = {"pitch": "fcs/elevator-pos-rad", "roll": "fcs/left-aileron-pos-rad"}
 _COMMANDS = {"pitch": "fcs/elevator-cmd-norm", "roll": "fcs/aileron-cmd-norm"}
+#: The flights' sample rate (JSBSim's step) is 100 Hz, doubled until the fastest pole of
+#: the reduced models spans at least two steps (|λ| dt ≤ 0.5): JSBSim's integrators are
+#: explicit, and the Camel's pitch subsidence (−67.8/s, |λ| dt = 0.68 at 100 Hz) diverged
+#: in a two-step oscillation at 100 Hz (f_x beyond 100 m/s² in 2.2 s of light
+#: turbulence) and flies at 200 Hz (measured here).
+_BASE_SAMPLE_RATE_HZ = 100.0
+_MAX_POLE_TIMES_STEP = 0.5
+
+
+def sample_rate_hz(linear: LinearModel) -> float:
+    """The flights' sample rate [Hz] for ``linear``'s aircraft (:data:`_MAX_POLE_TIMES_STEP`)."""
+    fastest = max(abs(p) for p in np.concatenate([linear.pitch.poles(), linear.roll.poles()]))
+    rate = _BASE_SAMPLE_RATE_HZ
+    while fastest / rate > _MAX_POLE_TIMES_STEP:
+        rate *= 2.0
+    return rate
 
 
 def control_ranges(trim: Trim, probe_s: float = 1.0) -> dict[str, float]:
@@ -169,6 +187,7 @@ def _setup(linear: LinearModel, ranges: dict[str, float], aircraft_file: str,
         load_factor_limits=performance.load_factor_limits,
         climb_rate_limits_m_s=(math.floor(100.0 * performance.descent_rate_m_s) / 100.0,
                                math.ceil(100.0 * performance.climb_rate_m_s) / 100.0),
+        sample_rate_hz=sample_rate_hz(linear),
     )
 
 

@@ -124,3 +124,18 @@ def test_every_surveyed_aircraft_works_or_says_why():
             assert (SURVEY_FILES / row["aircraft"] / f"{row['aircraft']}_design.toml").exists()
         else:
             assert row["reason"] and "\n" not in row["reason"] and len(row["reason"]) < 400
+
+
+@settings(max_examples=60, deadline=None)
+@given(fastest=st.floats(0.1, 2000.0), slow=st.floats(0.01, 5.0))
+def test_the_sample_rate_gives_the_fastest_pole_two_steps(fastest, slow):
+    # 100 Hz, doubled until |λ| dt <= 0.5 for the fastest pole: never coarser, and never
+    # finer than needed (half the rate would not do); the Camel's -67.8/s gets 200 Hz.
+    from cuebench.pilot.maneuver_scaling import sample_rate_hz
+
+    trim = Trim("c172p", 50.0, 300.0, 0.6, 0.03, 0.03, 0.0, 0.0)
+    linear = _linear(trim, [1.0], np.poly([-fastest, -slow]))
+    rate = sample_rate_hz(linear)
+    assert fastest / rate <= 0.5 and rate >= 100.0
+    assert rate == 100.0 or fastest / (0.5 * rate) > 0.5
+    assert sample_rate_hz(_linear(trim, [1.0], np.poly([-67.8, -2.41]))) == 200.0
