@@ -210,9 +210,9 @@ class _Settling:
         worst = int(np.argmax(self.ripple / tolerance))
         unit = "m/s²" if worst < 3 else "rad/s²"
         state = list(_STATE_INDEX)[worst].replace("dot", "̇")
-        return (f"{state} still varies by {self.ripple[worst]:.2g} {unit} peak to peak over "
-                f"{_SETTLE_WINDOW_S:g} s, steady is {tolerance[worst]:.2g}, a governor or "
-                f"control system that hunts")
+        return (f"{state} ripples {self.ripple[worst]:.2g} {unit} peak to peak in "
+                f"{_SETTLE_WINDOW_S:g} s (steady ≤ {tolerance[worst]:.2g}), "
+                f"a hunting governor")
 
 
 def engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settling:
@@ -356,9 +356,8 @@ class _Problem:
                                   f"(thrust {thrust:.3g} N at {_CONTROL_NAMES[self.outer]} "
                                   f"{value:.3g})")
             raise TrimFailure(
-                f"{self.fdm.model}: the engines and control systems do not settle within "
-                f"{_SETTLE_LIMIT_S:g} s at {_CONTROL_NAMES[self.outer]} {value:.3g} "
-                f"(thrust now {thrust / 1e3:.3g} kN; {settled.unsettled()})")
+                f"{self.fdm.model}: the engines do not settle in {_SETTLE_LIMIT_S:g} s at "
+                f"{_CONTROL_NAMES[self.outer]} {value:.3g} ({settled.unsettled()})")
         # GetSteadyState first saves the time march where it lands on the steady state;
         # where the march still takes more than a second, it is not used again.
         self.steady_state_helps &= settled.steps * self.fdm.dt_s < 1.0
@@ -614,7 +613,11 @@ def stall_speed_m_s(model: str, altitude_m: float) -> tuple[float, float]:
     for alpha in np.linspace(max(low, 0.0), high, 25):
         fdm.restart(dataclasses.replace(probe, alpha_rad=float(alpha)))
         fdm.accelerations()
-        best = max(best, fdm.aerodynamic_lift_n())
+        lift = fdm.aerodynamic_lift_n()
+        if not math.isfinite(lift):
+            raise JsbsimModelError(f"{model}: JSBSim's state became NaN in the stall-speed "
+                                   f"probe (at 50 m/s, alpha {alpha:.3g} rad)")
+        best = max(best, lift)
     rho, area = fdm.air_density_kg_m3, fdm.wing_area_m2
     if best <= 0.0 or area <= 0.0:
         raise JsbsimModelError(f"{model}: its aerodynamic model gives no lift "
