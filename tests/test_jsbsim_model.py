@@ -192,3 +192,14 @@ def test_a_hunting_governor_is_steady_in_the_mean_and_a_drift_is_not():
     assert engines_settle(_Hunting(6e-4), limit_s=10.0).steps is None
     # nor is a mean that drifts by 1e-3 m/s² per second
     assert engines_settle(_Hunting(2e-4, drift_m_s3=1e-3), limit_s=10.0).steps is None
+
+
+def test_a_fixed_throttle_trim_that_fails_names_the_airspeed_at_its_limit():
+    # Full throttle flies the c172p level below 90 m/s: searched within 90–95 m/s, the
+    # trim stops at the bound and says so (this message once raised ValueError instead).
+    from cuebench.pilot.jsbsim_fdm import Condition
+    from cuebench.pilot.jsbsim_trim import TrimFailure, trim
+
+    with pytest.raises(TrimFailure, match="with the airspeed at its limit 90"):
+        trim("c172p", 300.0, throttle_norm=1.0, guess=Condition(300.0, 92.0, 0.0),
+             airspeed_bounds_m_s=(90.0, 95.0))
