@@ -63,6 +63,7 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import re
@@ -92,6 +93,7 @@ __all__ = [
     "aircraft_names",
     "engine_types",
     "jsbsim_log",
+    "surface_properties",
 ]
 
 JSBSIM_VERSION: str = jsbsim.__version__
@@ -243,6 +245,32 @@ def _flightgear_source(name: str) -> str | None:
     return None if source is None else f"propulsion/engine[{match.group(1) or 0}]/{source}"
 
 
+#: Each axis's surface position: its angle [rad], or its normalised position [1].
+_SURFACES = {"pitch": ("fcs/elevator-pos-rad", "fcs/elevator-pos-norm"),
+             "roll": ("fcs/left-aileron-pos-rad", "fcs/left-aileron-pos-norm")}
+
+
+@functools.lru_cache(maxsize=64)
+def surface_properties(model: str) -> dict[str, str]:
+    """The property of each axis's surface position (pitch, roll) that ``model``'s FCS writes.
+
+    The angle (``fcs/elevator-pos-rad``, ``fcs/left-aileron-pos-rad``), unless no
+    ``<output>`` of the aircraft's files writes it and one writes the normalised position:
+    the T-38's FCS writes only ``fcs/*-pos-norm`` (its aerodynamics read those), and its
+    angle properties stay 0. The pilot's commands do not depend on the unit (the control
+    power is measured per unit of the same range: :mod:`pilot.flight_generation`).
+    """
+    outputs: set[str] = set()
+    for path in aircraft_folder(model).rglob("*.xml"):
+        try:
+            root = ET.parse(path).getroot()
+        except ET.ParseError:
+            continue
+        outputs.update(element.text.strip() for element in root.iter("output") if element.text)
+    return {axis: norm if angle not in outputs and norm in outputs else angle
+            for axis, (angle, norm) in _SURFACES.items()}
+
+
 # --------------------------------------------------------------------------------------
 # One instance
 # --------------------------------------------------------------------------------------
@@ -273,7 +301,8 @@ class FlightState:
     load_factor : float
         Normal load factor n_z (1 in level flight) [1].
     pitch_surface_rad, roll_surface_rad : float
-        Elevator and left-aileron positions [rad].
+        Elevator and left-aileron positions [rad]; the normalised positions [1] for an
+        aircraft whose FCS writes no angle (:func:`surface_properties`: the T-38).
     ground_contact : bool
         Weight on wheels, or any force from the gear or structure contacts.
     """
@@ -404,6 +433,7 @@ class JsbsimFdm:
         self._dt_s = dt_s
         self.fdm = fdm
         self.engine_types = engine_types(model)
+        self.surfaces = surface_properties(model)
         self._manager = fdm.get_property_manager()
         # FlightGear's copies that the aircraft's systems declare (the P-51D's)
         self._mirrors = [(copy, source) for engine in range(self.engine_count)
@@ -623,8 +653,8 @@ class JsbsimFdm:
             pilot_specific_force_m_s2=tuple(fdm[f"accelerations/a-pilot-{k}-ft_sec2"] * M_PER_FT
                                             for k in "xyz"),
             load_factor=fdm["accelerations/Nz"],
-            pitch_surface_rad=self.get("fcs/elevator-pos-rad"),
-            roll_surface_rad=self.get("fcs/left-aileron-pos-rad"),
+            pitch_surface_rad=self.get(self.surfaces["pitch"]),
+            roll_surface_rad=self.get(self.surfaces["roll"]),
             ground_contact=bool(fdm["gear/wow"]) or abs(fdm["forces/fbz-gear-lbs"]) > 0.0,
         )
 

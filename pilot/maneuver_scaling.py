@@ -56,7 +56,6 @@ __all__ = ["LOAD_FACTOR_LIMITS", "Performance", "control_ranges", "performance",
 
 _STANDARD_RATE_RAD_S = math.radians(3.0)
 _LIGHT_W20_M_S = 7.7
-_SURFACES = {"pitch": "fcs/elevator-pos-rad", "roll": "fcs/left-aileron-pos-rad"}
 _COMMANDS = {"pitch": "fcs/elevator-cmd-norm", "roll": "fcs/aileron-cmd-norm"}
 #: The flights' sample rate (JSBSim's step) is 100 Hz, doubled until the fastest pole of
 #: the reduced models spans at least two steps (|λ| dt ≤ 0.5): JSBSim's integrators are
@@ -80,16 +79,18 @@ def control_ranges(trim: Trim, probe_s: float = 1.0) -> dict[str, float]:
     """Surface deflection at full command [rad] of pitch and roll, by a JSBSim probe.
 
     The command is held at +1 and then at −1 for ``probe_s`` each (long enough for
-    the actuators); the range is the smaller of the two stops.
+    the actuators); the range is the smaller of the two stops. For an aircraft whose FCS
+    writes no surface angle (the T-38) the range is of the normalised position
+    (:func:`pilot.jsbsim_fdm.surface_properties`).
     """
     fdm = JsbsimFdm(trim.model)
     fdm.initialise(Condition(trim.altitude_m, trim.airspeed_m_s))
-    stops = {axis: [] for axis in _SURFACES}
+    stops = {axis: [] for axis in fdm.surfaces}
     for command in (1.0, -1.0):
         fdm.command(command, command)
         for _ in range(round(probe_s / fdm.dt_s)):
             fdm.step()
-        for axis, surface in _SURFACES.items():
+        for axis, surface in fdm.surfaces.items():
             if not fdm.has(surface):
                 raise JsbsimModelError(f"{trim.model}: no {axis} surface property {surface}")
             stops[axis].append(abs(fdm.get(surface)))

@@ -152,3 +152,20 @@ def test_turbulence_heading_turns_the_horizontal_gusts_only():
     assert np.abs(north).max() > 0.01  # there is turbulence
     assert_allclose(south[:, :2], -north[:, :2], rtol=1e-4, atol=1e-6)
     assert_allclose(south[:, 2], north[:, 2], rtol=1e-4, atol=1e-6)
+
+
+def test_surface_positions_are_read_where_the_fcs_writes_them():
+    # The T-38's FCS writes only normalised surface positions (its angle properties stay
+    # 0: "the pitch surface does not move"); every other surveyed aircraft writes angles.
+    from cuebench.pilot.jsbsim_fdm import surface_properties
+
+    assert surface_properties("T38") == {"pitch": "fcs/elevator-pos-norm",
+                                         "roll": "fcs/left-aileron-pos-norm"}
+    assert surface_properties("c172p") == {"pitch": "fcs/elevator-pos-rad",
+                                           "roll": "fcs/left-aileron-pos-rad"}
+    fdm = JsbsimFdm("T38")
+    fdm.initialise(Condition(300.0, 150.0))
+    fdm.command(1.0, 1.0)
+    for _ in range(120):
+        fdm.step()
+    assert fdm.read().pitch_surface_rad > 0.5 and fdm.read().roll_surface_rad > 0.5
