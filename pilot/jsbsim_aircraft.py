@@ -67,6 +67,7 @@ __all__ = [
     "aircraft_category",
     "aircraft_from_jsbsim",
     "fixed_wing_aircraft",
+    "isa_density_ratio",
     "mode_table",
     "piloted_maneuvers",
     "write_aircraft_files",
@@ -112,6 +113,18 @@ _LONGEST_MANEUVER_S = 45.0
 RESCALES = (0.5, 0.25)
 #: The seed of the piloted check: the design's default flight seed.
 CHECK_SEED = 1
+
+
+def isa_density_ratio(height_m: float) -> float:
+    """ρ/ρ₀ of the ICAO standard atmosphere's troposphere at ``height_m`` [m] (< 11 km):
+    (1 − 2.25577e-5 h)^4.2559 (ICAO Doc 7488; its table gives 0.8217 at 2 km).
+
+    Examples
+    --------
+    >>> round(isa_density_ratio(0.0), 6), round(isa_density_ratio(2000.0), 4)
+    (1.0, 0.8216)
+    """
+    return (1.0 - 2.25577e-5 * height_m) ** 4.2559
 
 
 def aircraft_category(mass_kg: float) -> str:
@@ -170,7 +183,8 @@ def aircraft_from_jsbsim(
         level-flight range.
     altitude_m : float, optional
         Trim height above ground [m]; default :data:`DEFAULT_ALTITUDE_M`, or for an
-        aircraft that glides twice the height it sinks in the longest maneuver.
+        aircraft that glides twice the height it sinks in the longest maneuver (there at
+        the equivalent airspeed of its glide at the default height).
     band_rad_s : (low, high)
         Target crossover band of the adapted pilot [rad/s].
     cost_weights : (Q, R), optional
@@ -200,8 +214,9 @@ def aircraft_from_jsbsim(
         # A glider starts high enough to glide through the longest maneuver twice over.
         sink = -level.airspeed_m_s * math.sin(level.gamma_rad)
         needed = round(2.0 * sink * _LONGEST_MANEUVER_S, -1)
-        if needed > altitude_m:
-            level = trim_level_flight(model, airspeed_m_s, needed)
+        if needed > altitude_m:  # the same glide (equivalent airspeed) in thinner air
+            level = trim_level_flight(model, round(level.airspeed_m_s * math.sqrt(
+                isa_density_ratio(altitude_m) / isa_density_ratio(needed)), 3), needed)
     linear = linearise(level)
     stability = tuple(stability_warnings(linear))
     tuning = _pilot(linear, band_rad_s, cost_weights)
