@@ -219,33 +219,32 @@ def engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settlin
     """Run the engines and systems to their steady state at the condition set last.
 
     The airframe is held (:meth:`JsbsimFdm.frozen`). Steady: every acceleration changes
-    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`; or, for a
-    governor that hunts in a limit cycle (of a period well below
+    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`; or, not so by
+    ``limit_s``, for a governor that hunts in a limit cycle (of a period well below
     :data:`_CYCLE_WINDOW_S`), the mean of each acceleration over the last
-    :data:`_CYCLE_WINDOW_S` changes by less than a tenth of its tolerance in
+    :data:`_CYCLE_WINDOW_S` changed by less than a tenth of its tolerance in the last
     :data:`_SETTLE_WINDOW_S` while its ripple stays within the accepted residual (module
-    docstring): steady in the mean, and the accelerations are those means.
+    docstring): steady in the mean, and the accelerations are those means. An engine that
+    settles sample by sample within the limit is never judged by its mean.
     """
     dt = fdm.dt_s
     window = deque(maxlen=max(round(_SETTLE_WINDOW_S / dt), 8))
     cycle = deque(maxlen=max(round(_CYCLE_WINDOW_S / dt), 32))
     tolerance, accepted = 0.1 * _tolerances(), _tolerances(True)
-    previous = None
+    steps = round(limit_s / dt)
+    means = deque(maxlen=window.maxlen + 1)  # of the cycle window, over the last steps
     with fdm.frozen():
-        for step in range(round(limit_s / dt)):
+        for step in range(steps):
             window.append(fdm.accelerations())
             cycle.append(window[-1])
-            if len(window) < window.maxlen:
-                continue
-            ripple = np.ptp(window, axis=0)
-            if np.all(ripple <= tolerance):
-                return _Settling(step + 1, window[-1], ripple)
-            if len(cycle) == cycle.maxlen and (step + 1) % window.maxlen == 0:
-                mean = np.mean(cycle, axis=0)
-                if previous is not None and np.all(np.abs(mean - previous) <= tolerance) \
-                        and np.all(np.ptp(cycle, axis=0) <= accepted):
-                    return _Settling(step + 1, mean, ripple)
-                previous = mean
+            if step >= steps - means.maxlen and len(cycle) == cycle.maxlen:
+                means.append(np.mean(cycle, axis=0))
+            if len(window) == window.maxlen and np.all(np.ptp(window, axis=0) <= tolerance):
+                return _Settling(step + 1, window[-1], np.ptp(window, axis=0))
+    # not steady sample by sample within the limit: a limit cycle, steady in its mean?
+    if len(means) == means.maxlen and np.all(np.abs(means[-1] - means[0]) <= tolerance) \
+            and np.all(np.ptp(cycle, axis=0) <= accepted):
+        return _Settling(steps, means[-1], np.ptp(window, axis=0))
     return _Settling(None, window[-1], np.ptp(window, axis=0))
 
 
@@ -315,20 +314,24 @@ class _Problem:
         solution with the engines settled; repeated (at most :data:`_INNER_PASSES` times)
         until the restarted state holds the solution within tolerance. The held airframe
         differs from the restarted one (in the second order of the change of α, and by the
-        engines' settling: a propeller's slipstream and torque; the engines are settled after
-        each restart, before the held solve): each pass after the first
-        solves the held residual plus that difference at the last estimate (a defect
-        correction), so the passes converge on the restarted state's trim, not the held one's.
+        engines' settling: a propeller's slipstream and torque). Where those passes do not
+        converge (the PC-7's), up to :data:`_INNER_PASSES` more settle the engines after
+        each restart, before the held solve, and solve the held residual plus that
+        difference at the last estimate (a defect correction), so they converge on the
+        restarted state's trim, not the held one's. (Every aircraft that the plain passes
+        trim keeps its trim to the last digit: the shipped designs' flights.)
         """
         defect, settled = np.zeros(len(self.states)), None
         low, high = np.array(self.bounds).T
-        for _ in range(_INNER_PASSES):
+        for attempt in range(2 * _INNER_PASSES):
+            corrected = attempt >= _INNER_PASSES
             self.fdm.restart(dataclasses.replace(self.condition, phi_rad=0.0))
-            engines_settle(self.fdm, _RESETTLE_S)  # a restart moves a turboprop's governor
+            if corrected:
+                engines_settle(self.fdm, _RESETTLE_S)  # a restart moves a turboprop's governor
             self.held_theta_rad = self.fdm.read().attitude_rad[1]
             x0 = np.clip([getattr(self.condition, name) for name in self.inner], low, high)
             with self.fdm.frozen():
-                if settled is not None:
+                if corrected:
                     defect = settled - self.inner_residual(x0)
                 result = optimize.least_squares(
                     lambda x, d=defect: self.inner_residual(x) + d, x0,

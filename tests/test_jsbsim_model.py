@@ -186,7 +186,7 @@ def test_a_hunting_governor_is_steady_in_the_mean_and_a_drift_is_not():
     from cuebench.pilot.jsbsim_trim import engines_settle
 
     settled = engines_settle(_Hunting(2e-4), limit_s=10.0)
-    assert settled.steps is not None and settled.steps * _Hunting.dt_s <= 2.0
+    assert settled.steps == 1200  # judged by its mean only at the limit
     assert abs(settled.accelerations[0] - 1e-2) <= 3e-5  # the cycle's mean, within FGTrim's
     # a ripple beyond the accepted 1e-3 m/s² peak to peak is not steady flight
     assert engines_settle(_Hunting(6e-4), limit_s=10.0).steps is None
