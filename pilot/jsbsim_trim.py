@@ -20,8 +20,14 @@ angle solved for). It solves, in JSBSim's own pairing of states and controls
   their steady state by time stepping with the airframe held at the condition
   (:meth:`JsbsimFdm.frozen`).
 
-Tolerances are JSBSim's own (FGTrim): 1e-3 ft/s² on u̇, v̇, ẇ (3e-4 m/s²) and
-1e-4 rad/s² on ṗ, q̇, ṙ.
+The solve aims at JSBSim's own tolerances (FGTrim): 1e-3 ft/s² on u̇, v̇, ẇ (3e-4 m/s²)
+and 1e-4 rad/s² on ṗ, q̇, ṙ. A trim is accepted within 1e-3 m/s² and 1e-3 rad/s²
+(:data:`ACCEPTED_LINEAR_M_S2`, :data:`ACCEPTED_ANGULAR_RAD_S2`): some engines' governors
+never settle to FGTrim's figures (a turboprop's N1 and propeller creep by ~1e-6 rad/s²
+per step), and a residual that small is steady flight for a simulator's pilot, 50 times
+below the otoliths' threshold of specific force (about 0.05 m/s²) and 9 times below the
+semicircular canals' of angular acceleration (about 0.5 °/s², 8.7e-3 rad/s²; Benson
+et al. 1986), and the pilot model flies the aircraft from the trim in any case.
 
 **Why not JSBSim's FGTrim.** It brings the engines to their steady state with
 FGPropulsion::GetSteadyState, which marches each engine alone with a 0.5 s step.
@@ -61,10 +67,13 @@ from cuebench.pilot.validation import require_range
 from scipy import optimize
 
 __all__ = [
+    "ACCEPTED_ANGULAR_RAD_S2",
+    "ACCEPTED_LINEAR_M_S2",
     "GLIDING_ENGINES",
     "Trim",
     "TrimFailure",
     "TrimState",
+    "engines_settle",
     "excess_acceleration_m_s2",
     "fly_trim",
     "stall_speed_m_s",
@@ -77,9 +86,16 @@ GLIDING_ENGINES = ("rocket",)
 #: Converged: |u̇|, |v̇|, |ẇ| ≤ 3.048e-4 m/s² and |ṗ|, |q̇|, |ṙ| ≤ 1e-4 rad/s² (FGTrim's).
 _LINEAR_TOLERANCE_M_S2 = 1e-3 * M_PER_FT
 _ANGULAR_TOLERANCE_RAD_S2 = 1e-4
+#: Accepted residuals of a trim (module docstring) [m/s², rad/s²].
+ACCEPTED_LINEAR_M_S2 = 1e-3
+ACCEPTED_ANGULAR_RAD_S2 = 1e-3
 #: Settled: every acceleration changes by less than a tenth of its tolerance over 0.25 s.
 _SETTLE_WINDOW_S = 0.25
 _SETTLE_LIMIT_S = 40.0
+#: The mean of a governor's limit cycle is taken over this [s] (:func:`engines_settle`).
+_CYCLE_WINDOW_S = 1.0
+#: Settling after a restart of the inner solve [s]: the restart moves a governor by one step.
+_RESETTLE_S = 2.0
 _MAX_BANK_RAD = 0.1
 #: Passes of the inner solve: held airframe, then restarted at its solution.
 _INNER_PASSES = 4
@@ -170,14 +186,16 @@ class TrimFailure(JsbsimModelError):
         self.states = states
 
 
-def _tolerances() -> np.ndarray:
-    linear, angular = _LINEAR_TOLERANCE_M_S2, _ANGULAR_TOLERANCE_RAD_S2
+def _tolerances(accepted: bool = False) -> np.ndarray:
+    """|u̇ v̇ ẇ ṗ q̇ ṙ| of a converged trim: FGTrim's, or the accepted ones."""
+    linear, angular = ((ACCEPTED_LINEAR_M_S2, ACCEPTED_ANGULAR_RAD_S2) if accepted else
+                       (_LINEAR_TOLERANCE_M_S2, _ANGULAR_TOLERANCE_RAD_S2))
     return np.array([linear, linear, linear, angular, angular, angular])
 
 
 @dataclass(frozen=True)
 class _Settling:
-    """How the engines and systems ran at a held condition (:func:`_engines_settle`)."""
+    """How the engines and systems ran at a held condition (:func:`engines_settle`)."""
 
     steps: int | None  # to the steady state; None: not within the limit
     accelerations: np.ndarray  # at the last step (u̇ v̇ ẇ ṗ q̇ ṙ)
@@ -192,25 +210,41 @@ class _Settling:
         worst = int(np.argmax(self.ripple / tolerance))
         unit = "m/s²" if worst < 3 else "rad/s²"
         state = list(_STATE_INDEX)[worst].replace("dot", "̇")
-        return (f"{state} still varies by {self.ripple[worst]:.2g} {unit} peak to peak over "
-                f"{_SETTLE_WINDOW_S:g} s, steady is {tolerance[worst]:.2g}, a governor or "
-                f"control system that hunts")
+        return (f"{state} ripples {self.ripple[worst]:.2g} {unit} peak to peak in "
+                f"{_SETTLE_WINDOW_S:g} s (steady ≤ {tolerance[worst]:.2g}), "
+                f"a hunting governor")
 
 
-def _engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settling:
+def engines_settle(fdm: JsbsimFdm, limit_s: float = _SETTLE_LIMIT_S) -> _Settling:
     """Run the engines and systems to their steady state at the condition set last.
 
     The airframe is held (:meth:`JsbsimFdm.frozen`). Steady: every acceleration changes
-    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`.
+    by less than a tenth of its tolerance over :data:`_SETTLE_WINDOW_S`; or, not so by
+    ``limit_s``, for a governor that hunts in a limit cycle (of a period well below
+    :data:`_CYCLE_WINDOW_S`), the mean of each acceleration over the last
+    :data:`_CYCLE_WINDOW_S` changed by less than a tenth of its tolerance in the last
+    :data:`_SETTLE_WINDOW_S` while its ripple stays within the accepted residual (module
+    docstring): steady in the mean, and the accelerations are those means. An engine that
+    settles sample by sample within the limit is never judged by its mean.
     """
     dt = fdm.dt_s
     window = deque(maxlen=max(round(_SETTLE_WINDOW_S / dt), 8))
-    tolerance = 0.1 * _tolerances()
+    cycle = deque(maxlen=max(round(_CYCLE_WINDOW_S / dt), 32))
+    tolerance, accepted = 0.1 * _tolerances(), _tolerances(True)
+    steps = round(limit_s / dt)
+    means = deque(maxlen=window.maxlen + 1)  # of the cycle window, over the last steps
     with fdm.frozen():
-        for step in range(round(limit_s / dt)):
+        for step in range(steps):
             window.append(fdm.accelerations())
+            cycle.append(window[-1])
+            if step >= steps - means.maxlen and len(cycle) == cycle.maxlen:
+                means.append(np.mean(cycle, axis=0))
             if len(window) == window.maxlen and np.all(np.ptp(window, axis=0) <= tolerance):
                 return _Settling(step + 1, window[-1], np.ptp(window, axis=0))
+    # not steady sample by sample within the limit: a limit cycle, steady in its mean?
+    if len(means) == means.maxlen and np.all(np.abs(means[-1] - means[0]) <= tolerance) \
+            and np.all(np.ptp(cycle, axis=0) <= accepted):
+        return _Settling(steps, means[-1], np.ptp(window, axis=0))
     return _Settling(None, window[-1], np.ptp(window, axis=0))
 
 
@@ -234,6 +268,7 @@ class _Problem:
         self.scale = np.array([_tolerances()[_STATE_INDEX[s]] for s in self.states])
         self.steady_state_helps = True
         self.held_theta_rad = 0.0
+        self.outer_bounds = _OUTER_BOUNDS.get(outer, (-math.inf, math.inf))  # _solve's
 
     def with_inner(self, x: np.ndarray) -> Condition:
         return dataclasses.replace(self.condition, **dict(zip(self.inner, map(float, x),
@@ -277,24 +312,36 @@ class _Problem:
 
         Least squares on the held airframe (:meth:`inner_residual`), then a restart at the
         solution with the engines settled; repeated (at most :data:`_INNER_PASSES` times)
-        until the restarted state holds the solution within tolerance, as the held one
-        differs from it in the second order of the change of α.
+        until the restarted state holds the solution within tolerance. The held airframe
+        differs from the restarted one (in the second order of the change of α, and by the
+        engines' settling: a propeller's slipstream and torque). Where those passes do not
+        converge (the PC-7's), up to :data:`_INNER_PASSES` more settle the engines after
+        each restart, before the held solve, and solve the held residual plus that
+        difference at the last estimate (a defect correction), so they converge on the
+        restarted state's trim, not the held one's. (Every aircraft that the plain passes
+        trim keeps its trim to the last digit: the shipped designs' flights.)
         """
-        for _ in range(_INNER_PASSES):
+        defect, settled = np.zeros(len(self.states)), None
+        low, high = np.array(self.bounds).T
+        for attempt in range(2 * _INNER_PASSES):
+            corrected = attempt >= _INNER_PASSES
             self.fdm.restart(dataclasses.replace(self.condition, phi_rad=0.0))
+            if corrected:
+                engines_settle(self.fdm, _RESETTLE_S)  # a restart moves a turboprop's governor
             self.held_theta_rad = self.fdm.read().attitude_rad[1]
-            x0 = np.array([getattr(self.condition, name) for name in self.inner])
-            low, high = np.array(self.bounds).T
+            x0 = np.clip([getattr(self.condition, name) for name in self.inner], low, high)
             with self.fdm.frozen():
+                if corrected:
+                    defect = settled - self.inner_residual(x0)
                 result = optimize.least_squares(
-                    self.inner_residual, np.clip(x0, low, high), jac=self.inner_jacobian,
-                    bounds=(low, high), method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10,
-                    gtol=1e-10, max_nfev=50)
+                    lambda x, d=defect: self.inner_residual(x) + d, x0,
+                    jac=self.inner_jacobian, bounds=(low, high), method="trf", x_scale="jac",
+                    xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=50)
                 self.fdm.calm()
             self.condition = self.with_inner(result.x)
             accelerations = self.settled_accelerations()
-            if all(abs(accelerations[_STATE_INDEX[s]]) <= _tolerances()[_STATE_INDEX[s]]
-                   for s in self.states):
+            settled = np.array([accelerations[_STATE_INDEX[s]] for s in self.states]) / self.scale
+            if np.all(np.abs(settled) <= 1.0):
                 break
         return accelerations
 
@@ -304,7 +351,7 @@ class _Problem:
         self.fdm.restart(self.condition)
         if self.steady_state_helps:
             self.fdm.steady_engines()
-        settled = _engines_settle(self.fdm)
+        settled = engines_settle(self.fdm)
         if settled.steps is None:
             thrust = self.fdm.thrust_n
             if self.fdm.engine_count and abs(thrust) < 1e-3 * self.fdm.weight_n:
@@ -312,9 +359,8 @@ class _Problem:
                                   f"(thrust {thrust:.3g} N at {_CONTROL_NAMES[self.outer]} "
                                   f"{value:.3g})")
             raise TrimFailure(
-                f"{self.fdm.model}: the engines and control systems do not settle within "
-                f"{_SETTLE_LIMIT_S:g} s at {_CONTROL_NAMES[self.outer]} {value:.3g} "
-                f"(thrust now {thrust / 1e3:.3g} kN; {settled.unsettled()})")
+                f"{self.fdm.model}: the engines do not settle in {_SETTLE_LIMIT_S:g} s at "
+                f"{_CONTROL_NAMES[self.outer]} {value:.3g} ({settled.unsettled()})")
         # GetSteadyState first saves the time march where it lands on the steady state;
         # where the march still takes more than a second, it is not used again.
         self.steady_state_helps &= settled.steps * self.fdm.dt_s < 1.0
@@ -328,7 +374,7 @@ class _Problem:
         propeller back at speed before u̇ is read.
         """
         self.fdm.restart(self.condition)
-        settled = _engines_settle(self.fdm)
+        settled = engines_settle(self.fdm)
         if settled.steps is None:
             raise TrimFailure(f"{self.fdm.model}: the engines do not settle again at "
                               f"{_CONTROL_NAMES[self.outer]} "
@@ -337,15 +383,15 @@ class _Problem:
         return settled.accelerations
 
     def converged(self) -> bool:
-        """Whether u̇ and the inner states are within tolerance at the current estimate."""
-        accelerations, tolerance = np.abs(self.settled_accelerations()), _tolerances()
+        """Whether u̇ and the inner states are within the accepted residuals now."""
+        accelerations, tolerance = np.abs(self.settled_accelerations()), _tolerances(True)
         return all(accelerations[_STATE_INDEX[s]] <= tolerance[_STATE_INDEX[s]]
                    for s in ("udot", *self.states))
 
     def failure(self, where: str) -> TrimFailure:
         """The states that did not converge at the current estimate, as a one-line error."""
         accelerations = self.settled_accelerations()
-        tolerance = _tolerances()
+        tolerance = _tolerances(True)
         rows = []
         for state in ("udot", *self.states):
             residual = accelerations[_STATE_INDEX[state]]
@@ -353,7 +399,8 @@ class _Problem:
                 continue
             name = self.outer if state == "udot" else self.inner[self.states.index(state)]
             value = getattr(self.condition, name)
-            bounds = _OUTER_BOUNDS.get(name) or self.bounds[self.inner.index(name)]
+            bounds = (self.outer_bounds if name == self.outer
+                      else self.bounds[self.inner.index(name)])
             at_limit = bool(np.isclose(value, bounds, atol=1e-6).any())
             rows.append(TrimState(state, residual, _CONTROL_NAMES[name], value, at_limit))
         rows.sort(key=lambda row: not row.at_limit)
@@ -469,6 +516,7 @@ def _solve(problem: _Problem, first: float, step: float, bounds: tuple[float, fl
     next, so a second evaluation of a bracket's end could differ in its last digits.
     """
     values: dict[float, float] = {}
+    problem.outer_bounds = bounds
 
     def residual(value: float) -> float:
         if value not in values:
@@ -520,7 +568,7 @@ def fly_trim(trim_: Trim, dt_s: float = 1.0 / 120.0, *,
     fdm.initialise(trim_.condition)
     fdm.set_trim_status(True)
     fdm.steady_engines()
-    settled = _engines_settle(fdm)
+    settled = engines_settle(fdm)
     if settled.steps is None:
         raise TrimFailure(f"{trim_.model}: the engines do not settle at the trim again "
                           f"({settled.unsettled()})")
@@ -546,7 +594,7 @@ def excess_acceleration_m_s2(trim_: Trim, throttle_norm: float) -> float:
     condition = dataclasses.replace(trim_.condition, throttle_norm=throttle_norm)
     fdm.restart(condition)
     fdm.steady_engines()
-    settled = _engines_settle(fdm)
+    settled = engines_settle(fdm)
     if settled.steps is None:
         raise TrimFailure(f"{trim_.model}: the engines do not settle at throttle "
                           f"{throttle_norm:g} ({settled.unsettled()})")
@@ -568,7 +616,11 @@ def stall_speed_m_s(model: str, altitude_m: float) -> tuple[float, float]:
     for alpha in np.linspace(max(low, 0.0), high, 25):
         fdm.restart(dataclasses.replace(probe, alpha_rad=float(alpha)))
         fdm.accelerations()
-        best = max(best, fdm.aerodynamic_lift_n())
+        lift = fdm.aerodynamic_lift_n()
+        if not math.isfinite(lift):
+            raise JsbsimModelError(f"{model}: JSBSim's state became NaN in the stall-speed "
+                                   f"probe (at 50 m/s, alpha {alpha:.3g} rad)")
+        best = max(best, lift)
     rho, area = fdm.air_density_kg_m3, fdm.wing_area_m2
     if best <= 0.0 or area <= 0.0:
         raise JsbsimModelError(f"{model}: its aerodynamic model gives no lift "

@@ -136,3 +136,70 @@ def test_a_generated_design_runs_at_the_stroke_its_trade_off_chooses():
     assert generated["simulator"] == "general_aviation"
     assert load_design_config(data / "c172p_design.toml").codesign.choose_stroke is True
     assert load_design_config(data / "wright_flyer_design.toml").codesign.choose_stroke is False
+
+
+def test_held_linearisation_matches_fglinearization_and_linearises_a_glider():
+    # c172p at 55 m/s: the central differences on the held airframe against JSBSim's own
+    # FGLinearization. The lateral block and the inputs agree to 1e-3 of their size, the
+    # short period to 0.1 %; the Vt row differs (FGLinearization keeps the rpm a state).
+    from cuebench.pilot.jsbsim_linear import INPUTS, STATES, held_linear_system
+    from cuebench.pilot.jsbsim_trim import fly_trim
+
+    level = trim_level_flight("c172p", 55.0, 300.0)
+    reference = fly_trim(level).linear_system()
+    held = held_linear_system(fly_trim(level), level.condition)
+    rows = [reference.states.index(name) for name in STATES]
+    a = reference.a[np.ix_(rows, rows)]
+    b = reference.b[np.ix_(rows, [reference.inputs.index(name) for name in INPUTS])]
+    lateral = np.ix_(range(4, 8), range(4, 8))
+    assert np.max(np.abs(held.a[lateral] - a[lateral])) <= 1e-3 * np.max(np.abs(a[lateral]))
+    assert np.max(np.abs(held.b - b)) <= 1e-3 * np.max(np.abs(b))
+    short_period = max(np.linalg.eigvals(a[:4, :4]), key=abs)
+    assert np.min(np.abs(np.linalg.eigvals(held.a[:4, :4]) - short_period)) \
+        <= 1e-3 * abs(short_period)
+    # a glider (no engine: FGLinearization would crash the process) is linearised
+    glider = linearise(trim_level_flight("SGS", 21.6, 300.0))
+    assert glider.trim.gliding and len(glider.pitch.poles()) == 4
+
+
+class _Hunting:
+    """A held airframe whose u̇ rides a governor's limit cycle: 1e-2 m/s² mean, ± amplitude
+    [m/s²] at 8 Hz (±2e-4: no 0.25 s window is steady to FGTrim's 3e-5 m/s²), and a drift."""
+
+    dt_s = 1.0 / 120.0
+
+    def __init__(self, amplitude: float, drift_m_s3: float = 0.0) -> None:
+        self.amplitude, self.drift, self.t = amplitude, drift_m_s3, 0.0
+
+    def frozen(self):
+        import contextlib
+
+        return contextlib.nullcontext()
+
+    def accelerations(self):
+        self.t += self.dt_s
+        udot = 1e-2 + self.drift * self.t + self.amplitude * np.sin(2 * np.pi * 8.0 * self.t)
+        return np.array([udot, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_a_hunting_governor_is_steady_in_the_mean_and_a_drift_is_not():
+    from cuebench.pilot.jsbsim_trim import engines_settle
+
+    settled = engines_settle(_Hunting(2e-4), limit_s=10.0)
+    assert settled.steps == 1200  # judged by its mean only at the limit
+    assert abs(settled.accelerations[0] - 1e-2) <= 3e-5  # the cycle's mean, within FGTrim's
+    # a ripple beyond the accepted 1e-3 m/s² peak to peak is not steady flight
+    assert engines_settle(_Hunting(6e-4), limit_s=10.0).steps is None
+    # nor is a mean that drifts by 1e-3 m/s² per second
+    assert engines_settle(_Hunting(2e-4, drift_m_s3=1e-3), limit_s=10.0).steps is None
+
+
+def test_a_fixed_throttle_trim_that_fails_names_the_airspeed_at_its_limit():
+    # Full throttle flies the c172p level below 90 m/s: searched within 90–95 m/s, the
+    # trim stops at the bound and says so (this message once raised ValueError instead).
+    from cuebench.pilot.jsbsim_fdm import Condition
+    from cuebench.pilot.jsbsim_trim import TrimFailure, trim
+
+    with pytest.raises(TrimFailure, match="with the airspeed at its limit 90"):
+        trim("c172p", 300.0, throttle_norm=1.0, guess=Condition(300.0, 92.0, 0.0),
+             airspeed_bounds_m_s=(90.0, 95.0))
