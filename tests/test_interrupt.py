@@ -20,13 +20,22 @@ def flights(wright_flyer_flight_dir, tmp_path_factory):
                          tmp_path_factory.mktemp("flights"))
 
 
+def _faults_command(flights, legs: str) -> list[str]:
+    return [sys.executable, "-m", "cuebench.bench.design.cli", "faults", "--geometry",
+            "baseline", "--flights", str(flights), "--types", "runaway", "--legs", legs,
+            "--workers", "2"]
+
+
 @pytest.mark.long
 def test_ctrl_c_stops_a_campaign_at_once_keeping_what_finished(flights, tmp_path):
+    """Ctrl-C in the middle of a campaign. A short campaign runs first, so that the
+    interrupted one starts warm (numba's on-disk cache written, as on any run but a
+    fresh checkout's first): a first run's compilation is not what is measured here."""
+    subprocess.run([*_faults_command(flights, "0"), "--no-cache"], capture_output=True,
+                   check=False, timeout=300)
     rrd, cache = tmp_path / "rrd", tmp_path / "cache"
-    command = [sys.executable, "-m", "cuebench.bench.design.cli", "faults",
-               "--geometry", "baseline",
-               "--flights", str(flights), "--types", "runaway", "--legs", "0,1,2",
-               "--workers", "2", "--rrd-dir", str(rrd), "--cache-dir", str(cache)]
+    command = [*_faults_command(flights, "0,1,2"), "--rrd-dir", str(rrd),
+               "--cache-dir", str(cache)]
     # Its own process group, so the signal reaches the workers too, as from a terminal.
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, start_new_session=True)
@@ -41,7 +50,7 @@ def test_ctrl_c_stops_a_campaign_at_once_keeping_what_finished(flights, tmp_path
     os.killpg(process.pid, signal.SIGINT)  # a second Ctrl-C must not hang or raise
     out, err = process.communicate(timeout=30)
     stopped_s = time.monotonic() - sent
-    assert process.returncode == 130
+    assert process.returncode == 130, (process.returncode, out[-1500:], err[-1500:])
     assert stopped_s < 2.0, f"stopped {stopped_s:.2f} s after the signal"
     assert "Traceback" not in err and "Warning" not in err
     message = err.strip().splitlines()[-1]
