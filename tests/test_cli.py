@@ -2,6 +2,7 @@
 
 import argparse
 import resource
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -120,3 +121,22 @@ def test_cuebench_help_answers_within_a_second():
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         times.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
     assert min(times) < 1.0, times
+
+
+def test_ctrl_c_in_a_command_gives_130_and_leaves_the_callers_handler(monkeypatch, capsys):
+    """A command stopped by Ctrl-C exits 130 with one line; afterwards the caller's SIGINT
+    handler is back (it ignored further ones only while the command reported), so the
+    processes this one starts later still stop on Ctrl-C."""
+    from types import SimpleNamespace
+
+    import cuebench.bench.design.cli as design_cli
+
+    def interrupted(args):
+        raise KeyboardInterrupt("3 of 12 scenarios finished")
+
+    parser = SimpleNamespace(parse_args=lambda argv: SimpleNamespace(handler=interrupted))
+    monkeypatch.setattr(design_cli, "build_parser", lambda: parser)
+    before = signal.getsignal(signal.SIGINT)
+    assert design_cli.main(["faults"]) == 130
+    assert signal.getsignal(signal.SIGINT) is before is not signal.SIG_IGN
+    assert capsys.readouterr().err.strip() == "cuebench: interrupted (3 of 12 scenarios finished)"

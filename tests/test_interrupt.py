@@ -28,11 +28,7 @@ def _faults_command(flights, legs: str) -> list[str]:
 
 @pytest.mark.long
 def test_ctrl_c_stops_a_campaign_at_once_keeping_what_finished(flights, tmp_path):
-    """Ctrl-C in the middle of a campaign. A short campaign runs first, so that the
-    interrupted one starts warm (numba's on-disk cache written, as on any run but a
-    fresh checkout's first): a first run's compilation is not what is measured here."""
-    subprocess.run([*_faults_command(flights, "0"), "--no-cache"], capture_output=True,
-                   check=False, timeout=300)
+    """Ctrl-C in the middle of a campaign, sent to its process group as a terminal does."""
     rrd, cache = tmp_path / "rrd", tmp_path / "cache"
     command = [*_faults_command(flights, "0,1,2"), "--rrd-dir", str(rrd),
                "--cache-dir", str(cache)]

@@ -225,7 +225,15 @@ def _is_input_error(err: Exception) -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one command; return its exit status."""
+    """Run one command; return its exit status.
+
+    Ctrl-C is ignored from the moment it stops a command until :func:`main` returns (a
+    second one must not cut the report short); then the caller's handler is back, so a
+    program that calls :func:`main` (or a test) keeps its own, and the processes it starts
+    later are not born deaf to Ctrl-C.
+    """
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGINT) if in_main else None
     try:
         args = build_parser().parse_args(argv)
         from cuebench.pilot.blas_threads import single_threaded_blas
@@ -240,7 +248,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt as err:
         # The command is over: a further Ctrl-C while it exits must not raise again.
-        if threading.current_thread() is threading.main_thread():
+        if in_main:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
         _close_progress()
         detail = f" ({err})" if str(err) else ""
@@ -248,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     finally:
         _close_progress()
+        if in_main and previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 def run() -> None:
@@ -259,6 +269,7 @@ def run() -> None:
     """
     status = main()
     if status == 130:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # exiting: a further Ctrl-C is moot
         atexit._run_exitfuncs()  # the exit handlers (multiprocessing's clean-up), not the rest
         sys.stdout.flush()
         sys.stderr.flush()
