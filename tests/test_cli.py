@@ -136,7 +136,10 @@ def test_ctrl_c_in_a_command_gives_130_and_leaves_the_callers_handler(monkeypatc
 
     parser = SimpleNamespace(parse_args=lambda argv: SimpleNamespace(handler=interrupted))
     monkeypatch.setattr(design_cli, "build_parser", lambda: parser)
-    before = signal.getsignal(signal.SIGINT)
-    assert design_cli.main(["faults"]) == 130
-    assert signal.getsignal(signal.SIGINT) is before is not signal.SIG_IGN
+    outer = signal.signal(signal.SIGINT, signal.default_int_handler)  # a terminal's
+    try:
+        assert design_cli.main(["faults"]) == 130
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, outer)
     assert capsys.readouterr().err.strip() == "cuebench: interrupted (3 of 12 scenarios finished)"

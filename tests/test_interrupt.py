@@ -20,6 +20,12 @@ def flights(wright_flyer_flight_dir, tmp_path_factory):
                          tmp_path_factory.mktemp("flights"))
 
 
+def _as_a_terminal() -> None:
+    """In the child before it starts: Ctrl-C's default disposition, as a shell gives a
+    foreground command (Python then installs its KeyboardInterrupt handler)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _faults_command(flights, legs: str) -> list[str]:
     return [sys.executable, "-m", "cuebench.bench.design.cli", "faults", "--geometry",
             "baseline", "--flights", str(flights), "--types", "runaway", "--legs", legs,
@@ -32,9 +38,10 @@ def test_ctrl_c_stops_a_campaign_at_once_keeping_what_finished(flights, tmp_path
     rrd, cache = tmp_path / "rrd", tmp_path / "cache"
     command = [*_faults_command(flights, "0,1,2"), "--rrd-dir", str(rrd),
                "--cache-dir", str(cache)]
-    # Its own process group, so the signal reaches the workers too, as from a terminal.
+    # Its own process group, so the signal reaches the workers too, and Ctrl-C's default
+    # disposition, as from a terminal (the test process may have inherited it ignored).
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True)
+                               text=True, start_new_session=True, preexec_fn=_as_a_terminal)
     deadline = time.monotonic() + 180.0
     while not list(cache.glob("*.pickle")) and process.poll() is None:
         assert time.monotonic() < deadline, "no scenario finished in 180 s"
