@@ -506,8 +506,11 @@ def campaign_interrupt() -> dict[str, float]:
                    "--flights", str(root / "flights"), "--types", "runaway", "--legs", "0,1,2",
                    "--workers", "2", "--rrd-dir", str(root / "rrd"),
                    "--cache-dir", str(root / "cache")]
+        # Ctrl-C's default disposition in the child, as a shell gives a foreground command
+        # (this process may have come to ignore SIGINT, which a child would inherit).
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                   start_new_session=True)
+                                   start_new_session=True,
+                                   preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         while not list((root / "cache").glob("*.pickle")) and process.poll() is None:
             time.sleep(0.02)
         sent = time.perf_counter()
