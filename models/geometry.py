@@ -295,7 +295,7 @@ class HexapodGeometry:
         The mean neutral leg length keeps its place in the stroke (a fraction of it
         from the retracted end), so a shorter actuator loses travel at both ends in
         proportion. Raises :class:`GeometryError` when the neutral pose is then out of
-        reach of a leg.
+        reach of a leg, or :attr:`min_stroke_reserve_m` is half the stroke or more.
 
         Examples
         --------

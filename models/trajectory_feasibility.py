@@ -305,10 +305,7 @@ def usable_base(geometry: HexapodGeometry,
     Raises :class:`models.geometry.GeometryError` when the neutral pose leaves that range.
     """
     require_range("stroke_margin_fraction", stroke_margin_fraction, 0.0, 0.5, open_high=True)
-    reserve = geometry.stroke_reserve_m(stroke_margin_fraction)
-    if not reserve < 0.5 * geometry.stroke_m:
-        raise GeometryError(f"a reserve of {reserve:g} m at each end leaves nothing of "
-                            f"the {geometry.stroke_m:g} m stroke")
+    reserve = geometry.stroke_reserve_m(stroke_margin_fraction)  # < stroke / 2, validated
     return geometry.replace(leg_min_length_m=geometry.leg_min_length_m + reserve,
                             leg_max_length_m=geometry.leg_max_length_m - reserve,
                             min_stroke_reserve_m=0.0)

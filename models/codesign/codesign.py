@@ -28,7 +28,8 @@ its optimised base, and ends only when the final envelope fills the base:
 * **filled**: 1 ≤ k ≤ 1 + ``k_slack`` (:data:`DEFAULT_K_SLACK`, 0.15): the base holds
   the washout's envelope and is not much larger than it. This band is on k in the base's
   *usable* workspace (:func:`models.trajectory_feasibility.usable_objective`: the stroke
-  less the reserve its trajectories keep at each end, 10 %), the room the washout may
+  less the reserve its trajectories keep at each end, 10 % or the base's
+  ``min_stroke_reserve_m`` where that is more), the room the washout may
   use; the geometry step maximises the paper's k on the whole stroke, which is reported
   too (with a 10 % reserve, a base whose trajectories use all of their room has a
   paper's k of about 1.25–1.3);
@@ -44,8 +45,9 @@ its optimised base, and ends only when the final envelope fills the base:
   (**iterations**), whose k is reported as it is (the design's verdict checks it).
 
 Whatever ended it, a final base still larger than its envelope (k > 1 + slack) gets the
-**fitted stroke** (:func:`fit_stroke`): the same joints on shorter actuators, the stroke
-solved for k in the band, if that base passes every constraint the passes' bases pass.
+**fitted stroke** (:func:`fit_stroke`): its joints, or the start base's where they need
+less, on shorter actuators, the stroke solved for k in the band, if that base passes
+every constraint the passes' bases pass.
 More stroke than the washout uses is a base that costs more, moves more mass and
 shifts the bench's limits away from the cues it gives.
 
@@ -67,6 +69,7 @@ as the tune saw the previous base.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -364,6 +367,7 @@ def _fitted_strokes(joints: HexapodGeometry, envelope: MotionEnvelope, fraction:
                     targets: Sequence[float]) -> list[tuple[float, float]]:
     """(stroke, usable k) of ``joints`` on actuators whose stroke gives each of the usable
     ``targets`` k (Brent's method on k of the stroke at full resolution), shortest first."""
+    @functools.cache
     def k_of(stroke_m: float) -> float:
         try:
             return usable_objective(joints.with_stroke(stroke_m), envelope, fraction)
